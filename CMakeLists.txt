@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.25)
+project(guidedrl VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(Torch REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Catch2 2.13 REQUIRED)
+find_package(Threads REQUIRED)
+
+# One library per top-level folder keeps the dependency direction explicit:
+#   core  <-  policies  <-  envs, algorithms  <-  experiments
+# They are object libraries: components register themselves by name from static initialisers,
+# and an executable that links the objects directly keeps every registration.
+function(guidedrl_library name folder)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  list(FILTER sources EXCLUDE REGEX ".*/main\\.cpp$")
+  if(NOT sources)  # a folder whose first component is still to come
+    file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${name}_empty.cpp "")
+    set(sources ${CMAKE_CURRENT_BINARY_DIR}/${name}_empty.cpp)
+  endif()
+  add_library(${name} OBJECT ${sources})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+endfunction()
+
+guidedrl_library(guidedrl_core core)
+target_link_libraries(guidedrl_core PUBLIC ${TORCH_LIBRARIES} Eigen3::Eigen nlohmann_json::nlohmann_json
+                                           spdlog::spdlog fmt::fmt Threads::Threads)
+
+guidedrl_library(guidedrl_policies policies)
+target_link_libraries(guidedrl_policies PUBLIC guidedrl_core)
+guidedrl_library(guidedrl_envs envs)
+target_link_libraries(guidedrl_envs PUBLIC guidedrl_policies)
+guidedrl_library(guidedrl_algorithms algorithms)
+target_link_libraries(guidedrl_algorithms PUBLIC guidedrl_policies)
+guidedrl_library(guidedrl_experiments experiments)
+target_link_libraries(guidedrl_experiments PUBLIC guidedrl_envs guidedrl_algorithms CLI11::CLI11)
+
+# Links the objects of every component library, so that all name registrations are kept.
+function(guidedrl_link_components target)
+  target_link_libraries(${target} PRIVATE guidedrl_core guidedrl_policies guidedrl_envs
+                                          guidedrl_algorithms guidedrl_experiments)
+endfunction()
+
+add_executable(guidedrl experiments/main.cpp)
+guidedrl_link_components(guidedrl)
+set_target_properties(guidedrl PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+enable_testing()
+add_subdirectory(tests)

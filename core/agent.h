@@ -1,0 +1,62 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "core/config.h"
+#include "core/registry.h"
+
+namespace guidedrl {
+
+// What an agent is built for.
+struct AgentSpec {
+  int observation_dim = 0;
+  int action_dim = 0;
+  uint64_t seed = 0;
+};
+
+// One environment transition, viewed (not owned). Arrays have the spec's dimensions.
+struct Transition {
+  const float* observation = nullptr;
+  const float* action = nullptr;  // as returned by act() (or the supervisor's replacement)
+  double reward = 0.0;
+  double cost = 0.0;  // = -reward for the envs shipped here; LAC learns from it
+  const float* next_observation = nullptr;
+  bool terminated = false;  // stored as "done": no bootstrap from next_observation
+  bool truncated = false;
+  bool own_action = true;   // false when a supervisor replaced the agent's action
+};
+
+// Named scalars reported by one update (losses, multipliers, entropy, ...).
+using UpdateStats = std::map<std::string, double>;
+
+// A learning controller. act() maps an observation to the env's action: the RL part of the
+// control, in [-action_scale, action_scale]^action_dim (the agent's own `action_scale`).
+class Agent {
+ public:
+  virtual ~Agent() = default;
+
+  virtual void act(const float* observation, bool deterministic, float* action) = 0;
+  virtual void observe(const Transition& transition) = 0;
+  // Transitions stored so far (the trainer's learning_starts counts these).
+  virtual int64_t stored_transitions() const = 0;
+  // One gradient update on a replay batch.
+  virtual UpdateStats update() = 0;
+
+  // Everything needed to continue training identically: networks, targets, optimisers,
+  // scalars, replay buffer and random states.
+  virtual void save(const std::string& directory) const = 0;
+  virtual void load(const std::string& directory) = 0;
+  // The deterministic actor as a TorchScript file: observation [B, obs_dim] -> action [B, dim].
+  virtual void export_policy(const std::string& path) const = 0;
+};
+
+using AgentRegistry = Registry<Agent, const AgentSpec&>;
+
+inline std::unique_ptr<Agent> make_agent(ConfigReader& block, const AgentSpec& spec) {
+  return AgentRegistry::instance().build(block, spec);
+}
+
+}  // namespace guidedrl

@@ -1,0 +1,348 @@
+#include "core/config.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "core/error.h"
+
+namespace guidedrl {
+
+namespace {
+
+std::string format_number(double v) { return fmt::format("{}", v); }
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : ", ") + item;
+  return out;
+}
+
+}  // namespace
+
+bool Range::contains(double v) const {
+  if (!std::isfinite(v)) return false;
+  if (min && (min_open ? v <= *min : v < *min)) return false;
+  if (max && (max_open ? v >= *max : v > *max)) return false;
+  return true;
+}
+
+std::string Range::describe() const {
+  if (min && max) {
+    return fmt::format("a number in {}{}, {}{}", min_open ? "(" : "[", format_number(*min),
+                       format_number(*max), max_open ? ")" : "]");
+  }
+  if (min) return fmt::format("a number {} {}", min_open ? ">" : ">=", format_number(*min));
+  if (max) return fmt::format("a number {} {}", max_open ? "<" : "<=", format_number(*max));
+  return "a finite number";
+}
+
+std::string nearest_name(const std::string& name, const std::vector<std::string>& candidates) {
+  std::string best;
+  size_t best_distance = std::max<size_t>(2, name.size() / 3) + 1;
+  for (const auto& c : candidates) {
+    const size_t d = edit_distance(name, c);
+    if (d < best_distance) best_distance = d, best = c;
+  }
+  return best;
+}
+
+std::string expand_environment(const std::string& text, const std::string& where) {
+  std::string out;
+  size_t i = 0;
+  while (i < text.size()) {
+    const size_t start = text.find("${", i);
+    if (start == std::string::npos) {
+      out += text.substr(i);
+      break;
+    }
+    const size_t end = text.find('}', start);
+    if (end == std::string::npos) throw InputError(where + ": unterminated ${ in \"" + text + "\"");
+    out += text.substr(i, start - i);
+    const std::string name = text.substr(start + 2, end - start - 2);
+    const char* value = std::getenv(name.c_str());
+    if (value == nullptr || *value == '\0') {
+      throw InputError(fmt::format("{}: \"{}\" uses ${{{}}}, which is not set; set the environment "
+                                   "variable {} (e.g. export {}=/path/to/dir)",
+                                   where, text, name, name, name));
+    }
+    out += value;
+    i = end + 1;
+  }
+  return out;
+}
+
+ConfigReader::ConfigReader(Json* object, std::string path,
+                           std::shared_ptr<const ConfigOrigin> origin)
+    : object_(object), path_(std::move(path)), origin_(std::move(origin)) {
+  if (!object_->is_object()) {
+    throw InputError(fmt::format("{}: {} = {}: expected a JSON object", origin_->file,
+                                 path_.empty() ? "(top level)" : path_, show(*object_)));
+  }
+}
+
+std::string ConfigReader::key_path(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+bool ConfigReader::has(const std::string& key) const { return find(key) != nullptr; }
+
+const Json* ConfigReader::find(const std::string& key) const {
+  auto it = object_->find(key);
+  return it == object_->end() || it->is_null() ? nullptr : &*it;
+}
+
+std::string ConfigReader::show(const Json& value) const {
+  std::string text = value.dump();
+  return text.size() > 60 ? text.substr(0, 57) + "..." : text;
+}
+
+void ConfigReader::fail(const std::string& key, const std::string& message) const {
+  const Json* value = find(key);
+  throw InputError(fmt::format("{}: {}{}: {}", origin_->file, key_path(key),
+                               value ? " = " + show(*value) : "", message));
+}
+
+double ConfigReader::number(const std::string& key, std::optional<double> fallback, Range range) {
+  read_.insert(key);
+  const Json* value = find(key);
+  if (value == nullptr) {
+    if (!fallback) fail(key, "missing; expected " + range.describe());
+    (*object_)[key] = *fallback;
+    return *fallback;
+  }
+  if (!value->is_number()) fail(key, "expected " + range.describe());
+  const double v = value->get<double>();
+  if (!range.contains(v)) fail(key, "expected " + range.describe());
+  return v;
+}
+
+long long ConfigReader::integer(const std::string& key, std::optional<long long> fallback,
+                                Range range) {
+  read_.insert(key);
+  const Json* value = find(key);
+  const std::string expected =
+      "an integer" + (range.min || range.max ? " (" + range.describe().substr(9) + ")" : "");
+  if (value == nullptr) {
+    if (!fallback) fail(key, "missing; expected " + expected);
+    (*object_)[key] = *fallback;
+    return *fallback;
+  }
+  const bool integral = value->is_number_integer() ||
+                        (value->is_number_float() && std::floor(value->get<double>()) ==
+                                                         value->get<double>());
+  if (!integral) fail(key, "expected " + expected);
+  const double v = value->get<double>();
+  if (!range.contains(v)) fail(key, "expected " + expected);
+  return static_cast<long long>(v);
+}
+
+bool ConfigReader::boolean(const std::string& key, std::optional<bool> fallback) {
+  read_.insert(key);
+  const Json* value = find(key);
+  if (value == nullptr) {
+    if (!fallback) fail(key, "missing; expected true or false");
+    (*object_)[key] = *fallback;
+    return *fallback;
+  }
+  if (!value->is_boolean()) fail(key, "expected true or false");
+  return value->get<bool>();
+}
+
+std::string ConfigReader::string(const std::string& key, std::optional<std::string> fallback,
+                                 const std::vector<std::string>& allowed) {
+  read_.insert(key);
+  const Json* value = find(key);
+  const std::string expected =
+      allowed.empty() ? "a string" : "one of " + join(allowed);
+  if (value == nullptr) {
+    if (!fallback) fail(key, "missing; expected " + expected);
+    (*object_)[key] = *fallback;
+    return *fallback;
+  }
+  if (!value->is_string()) fail(key, "expected " + expected);
+  const std::string v = value->get<std::string>();
+  if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
+    const std::string near = nearest_name(v, allowed);
+    fail(key, (near.empty() ? "" : "did you mean \"" + near + "\"? ") + "expected " + expected);
+  }
+  return v;
+}
+
+std::vector<double> ConfigReader::numbers(const std::string& key,
+                                          std::optional<std::vector<double>> fallback,
+                                          std::optional<size_t> size, Range range) {
+  read_.insert(key);
+  const Json* value = find(key);
+  const std::string expected =
+      (size ? fmt::format("a list of {} numbers", *size) : std::string("a list of numbers")) +
+      (range.min || range.max ? ", each " + range.describe().substr(9) : "");
+  if (value == nullptr) {
+    if (!fallback) fail(key, "missing; expected " + expected);
+    (*object_)[key] = *fallback;
+    return *fallback;
+  }
+  if (!value->is_array()) fail(key, "expected " + expected);
+  std::vector<double> out;
+  for (const auto& item : *value) {
+    if (!item.is_number() || !range.contains(item.get<double>())) fail(key, "expected " + expected);
+    out.push_back(item.get<double>());
+  }
+  if (size && out.size() != *size) fail(key, "expected " + expected);
+  return out;
+}
+
+std::vector<std::vector<double>> ConfigReader::matrix(const std::string& key) {
+  read_.insert(key);
+  const Json* value = find(key);
+  const std::string expected = "a matrix as a list of rows of numbers, e.g. [[1, 0], [0, 1]]";
+  if (value == nullptr) fail(key, "missing; expected " + expected);
+  if (!value->is_array() || value->empty()) fail(key, "expected " + expected);
+  std::vector<std::vector<double>> rows;
+  for (const auto& row : *value) {
+    if (!row.is_array() || row.empty()) fail(key, "expected " + expected);
+    std::vector<double> r;
+    for (const auto& item : row) {
+      if (!item.is_number() || !std::isfinite(item.get<double>())) fail(key, "expected " + expected);
+      r.push_back(item.get<double>());
+    }
+    if (!rows.empty() && r.size() != rows.front().size()) {
+      fail(key, "rows have different lengths; expected " + expected);
+    }
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+std::string ConfigReader::path_value(const std::string& key, std::optional<std::string> fallback) {
+  const std::string raw_value = string(key, fallback);
+  if (raw_value.rfind("builtin:", 0) == 0) return raw_value;
+  std::string expanded = expand_environment(raw_value, origin_->file + ": " + key_path(key));
+  if (!expanded.empty() && expanded.front() != '/' && !origin_->directory.empty()) {
+    expanded = origin_->directory + "/" + expanded;
+  }
+  return expanded;
+}
+
+ConfigReader ConfigReader::child(const std::string& key, bool create) {
+  read_.insert(key);
+  auto it = object_->find(key);
+  if (it == object_->end() || it->is_null()) {
+    if (!create) fail(key, "missing; expected a JSON object");
+    (*object_)[key] = Json::object();
+    it = object_->find(key);
+  }
+  if (!it->is_object()) fail(key, "expected a JSON object");
+  return ConfigReader(&*it, key_path(key), origin_);
+}
+
+Json& ConfigReader::raw(const std::string& key) {
+  read_.insert(key);
+  return (*object_)[key];
+}
+
+void ConfigReader::done() const {
+  std::vector<std::string> known(read_.begin(), read_.end());
+  for (const auto& item : object_->items()) {
+    if (read_.count(item.key())) continue;
+    const std::string near = nearest_name(item.key(), known);
+    throw InputError(fmt::format(
+        "{}: {}: unknown key{}; accepted keys here: {}", origin_->file, key_path(item.key()),
+        near.empty() ? "" : "; did you mean \"" + key_path(near) + "\"?", join(known)));
+  }
+}
+
+ConfigReader ConfigDocument::reader(const std::string& key) {
+  if (!root.contains(key) || root[key].is_null()) root[key] = Json::object();
+  return ConfigReader(&root[key], key, origin);
+}
+
+ConfigReader ConfigDocument::top() { return ConfigReader(&root, "", origin); }
+
+ConfigDocument load_config(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file + ": cannot open config file");
+  std::stringstream text;
+  text << in.rdbuf();
+  ConfigDocument doc;
+  try {
+    doc.root = Json::parse(text.str());
+  } catch (const Json::parse_error& e) {
+    // nlohmann reports the byte offset; convert it to line and column.
+    const std::string s = text.str();
+    const size_t offset = std::min<size_t>(e.byte == 0 ? 0 : e.byte - 1, s.size());
+    const size_t line = 1 + std::count(s.begin(), s.begin() + offset, '\n');
+    const size_t line_start = s.rfind('\n', offset == 0 ? 0 : offset - 1);
+    const size_t column = offset - (line_start == std::string::npos ? 0 : line_start + 1) + 1;
+    throw InputError(fmt::format("{}:{}:{}: invalid JSON", file, line, column));
+  }
+  if (!doc.root.is_object()) throw InputError(file + ": expected a JSON object at the top level");
+  auto origin = std::make_shared<ConfigOrigin>();
+  origin->file = file;
+  const size_t slash = file.find_last_of('/');
+  origin->directory = slash == std::string::npos ? "." : file.substr(0, slash);
+  doc.origin = origin;
+  return doc;
+}
+
+void apply_override(Json& root, const std::string& assignment, const std::string& flag) {
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw InputError(fmt::format("{} {}: expected path.to.key=VALUE (VALUE as JSON)", flag,
+                                 assignment));
+  }
+  const std::string path = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+  Json value;
+  try {
+    value = Json::parse(text);
+  } catch (const Json::parse_error&) {
+    value = text;  // bare words are strings: --set agent.type=sac
+  }
+  Json* node = &root;
+  std::stringstream segments(path);
+  std::string segment, walked;
+  std::vector<std::string> parts;
+  while (std::getline(segments, segment, '.')) parts.push_back(segment);
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const std::string& part = parts[i];
+    walked += (walked.empty() ? "" : ".") + part;
+    if (part.empty()) throw InputError(fmt::format("{} {}: empty path segment", flag, assignment));
+    if (node->is_array()) {
+      char* end = nullptr;
+      const long index = std::strtol(part.c_str(), &end, 10);
+      if (*end != '\0' || index < 0 || static_cast<size_t>(index) >= node->size()) {
+        throw InputError(fmt::format("{} {}: {} is a list of {} items; expected an index", flag,
+                                     assignment, walked, node->size()));
+      }
+      node = &(*node)[static_cast<size_t>(index)];
+    } else {
+      if (node->is_null()) *node = Json::object();
+      if (!node->is_object()) {
+        throw InputError(fmt::format("{} {}: {} is not an object", flag, assignment, walked));
+      }
+      node = &(*node)[part];
+    }
+  }
+  *node = value;
+}
+
+}  // namespace guidedrl

@@ -1,0 +1,111 @@
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace guidedrl {
+
+using Json = nlohmann::json;
+
+// Where a config came from: its file (for messages and relative paths).
+struct ConfigOrigin {
+  std::string file;       // as given by the user; used in messages
+  std::string directory;  // paths inside the config are relative to it
+};
+
+// Accepted interval for a number; bounds are inclusive unless marked open.
+struct Range {
+  std::optional<double> min, max;
+  bool min_open = false, max_open = false;
+
+  static Range positive() { return {0.0, std::nullopt, true, false}; }
+  static Range non_negative() { return {0.0, std::nullopt, false, false}; }
+  static Range at_least(double v) { return {v, std::nullopt, false, false}; }
+  static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+  static Range unit_open() { return {0.0, 1.0, true, false}; }  // (0, 1]
+
+  bool contains(double v) const;
+  std::string describe() const;  // e.g. "> 0", "in [0, 1]"
+};
+
+// Typed, path-aware access to one JSON object of a config. Defaults that are used are written
+// back into the object, so the resolved config echoes every value a run used. Call done() after
+// reading a block: keys that were never read are rejected, with the nearest valid key suggested.
+// Every error is an InputError naming the file, the JSON path, the value and what is accepted.
+class ConfigReader {
+ public:
+  ConfigReader(Json* object, std::string path, std::shared_ptr<const ConfigOrigin> origin);
+
+  const std::string& path() const { return path_; }
+  std::string key_path(const std::string& key) const;
+  const ConfigOrigin& origin() const { return *origin_; }
+  bool has(const std::string& key) const;
+
+  double number(const std::string& key, std::optional<double> fallback = std::nullopt,
+                Range range = {});
+  long long integer(const std::string& key, std::optional<long long> fallback = std::nullopt,
+                    Range range = {});
+  bool boolean(const std::string& key, std::optional<bool> fallback = std::nullopt);
+  std::string string(const std::string& key, std::optional<std::string> fallback = std::nullopt,
+                     const std::vector<std::string>& allowed = {});
+  // A list of numbers; `size` (when given) is the required length.
+  std::vector<double> numbers(const std::string& key,
+                              std::optional<std::vector<double>> fallback = std::nullopt,
+                              std::optional<size_t> size = std::nullopt, Range range = {});
+  // A matrix as a list of rows.
+  std::vector<std::vector<double>> matrix(const std::string& key);
+  // A file path: ${VAR} expanded, relative paths resolved against the config's directory.
+  // Values starting with "builtin:" are returned unchanged.
+  std::string path_value(const std::string& key,
+                         std::optional<std::string> fallback = std::nullopt);
+
+  // A nested object (created empty when absent and `create` is set).
+  ConfigReader child(const std::string& key, bool create = true);
+  // The raw JSON of a key, marked as read (for blocks handed to another reader).
+  Json& raw(const std::string& key);
+  // Marks a key as read without interpreting it.
+  void accept(const std::string& key) { read_.insert(key); }
+
+  // Rejects every key that was not read.
+  void done() const;
+
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const;
+
+ private:
+  const Json* find(const std::string& key) const;
+  std::string show(const Json& value) const;
+
+  Json* object_;
+  std::string path_;
+  std::shared_ptr<const ConfigOrigin> origin_;
+  std::set<std::string> read_;
+};
+
+// Expands ${VAR} references; an unset variable is an InputError naming `where` and the variable.
+std::string expand_environment(const std::string& text, const std::string& where);
+
+// Closest candidate by edit distance, or "" when none is reasonably close.
+std::string nearest_name(const std::string& name, const std::vector<std::string>& candidates);
+
+// Loaded top-level config: the JSON document with overrides applied, and its origin.
+struct ConfigDocument {
+  Json root;
+  std::shared_ptr<const ConfigOrigin> origin;
+
+  ConfigReader reader(const std::string& key);  // reader over root[key] (created if absent)
+  ConfigReader top();                           // reader over the whole document
+};
+
+// Reads a JSON file (InputError with line/column on a syntax error).
+ConfigDocument load_config(const std::string& file);
+
+// Applies one "--set path.to.key=JSON" override (the value parses as JSON, or is taken as a
+// string when it does not). `flag` names the flag in messages.
+void apply_override(Json& root, const std::string& assignment, const std::string& flag = "--set");
+
+}  // namespace guidedrl

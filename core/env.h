@@ -1,0 +1,65 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+#include "core/prior.h"
+#include "core/registry.h"
+
+namespace guidedrl {
+
+// Everything step() reports besides the observation (Gymnasium's info dict, flattened).
+struct StepInfo {
+  double cost = 0.0;               // >= 0; reward = -cost
+  std::string termination_reason;  // non-empty when terminated, e.g. the divergence guard
+  // Per-step signals (displacement, forces, ...) aligned with Env::signal_names().
+  std::vector<double> signals;
+};
+
+struct Step {
+  std::vector<float> observation;
+  double reward = 0.0;
+  bool terminated = false;  // the MDP ended (e.g. divergence): no bootstrap
+  bool truncated = false;   // the time limit ended the episode
+  StepInfo info;
+};
+
+// A control task with Gymnasium semantics. The action is the RL part of the control in physical
+// units (e.g. newtons); the env adds its prior's action, if it has one, and applies its limits.
+// step() and reset() return references to buffers owned by the env (valid until the next call),
+// so that no memory is allocated per step.
+class Env {
+ public:
+  virtual ~Env() = default;
+
+  // Starts an episode. The seed selects the episode's randomness (e.g. which ground motion);
+  // without one the env continues its own sequence.
+  virtual const std::vector<float>& reset(std::optional<uint64_t> seed = std::nullopt) = 0;
+  virtual const Step& step(const float* action) = 0;
+
+  virtual int observation_dim() const = 0;
+  virtual int action_dim() const = 0;
+  virtual int max_episode_steps() const = 0;
+  // Names of StepInfo::signals, fixed for the env's lifetime.
+  virtual const std::vector<std::string>& signal_names() const = 0;
+  // Signals at reset (same layout as StepInfo::signals).
+  virtual const std::vector<double>& reset_signals() const = 0;
+  // A short description of the current episode (e.g. the ground-motion record's name).
+  virtual std::string episode_label() const { return ""; }
+  // Facts about the current episode worth reporting (record length, PGA, ...).
+  virtual Json episode_info() const { return Json::object(); }
+  // The prior that guides this env's actions, or nullptr.
+  virtual const Prior* prior() const { return nullptr; }
+};
+
+using EnvRegistry = Registry<Env, std::shared_ptr<const Prior>>;
+
+inline std::unique_ptr<Env> make_env(ConfigReader& block, std::shared_ptr<const Prior> prior) {
+  return EnvRegistry::instance().build(block, std::move(prior));
+}
+
+}  // namespace guidedrl

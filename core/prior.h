@@ -1,0 +1,40 @@
+#pragma once
+
+#include <memory>
+
+#include "core/config.h"
+#include "core/registry.h"
+
+namespace guidedrl {
+
+// What a prior may know about the plant it will control: the sizes of the measured state and of
+// the force, and the control period (for a digital design).
+struct PriorContext {
+  int state_dim = 2;  // measured state, e.g. [x, x']
+  int force_dim = 1;
+  double control_period = 0.02;
+};
+
+// A fixed controller fψ that guides learning: force = α · fψ(state). The weight α is part of the
+// prior (`prior.alpha`), so act() returns the force that is actually added to the RL part.
+class Prior {
+ public:
+  virtual ~Prior() = default;
+
+  // state: state_dim values; force: force_dim values (written).
+  virtual void act(const double* state, double* force) const = 0;
+  virtual double alpha() const = 0;
+  // True for the zero prior: the plant's observation then carries no prior column.
+  virtual bool is_zero() const { return false; }
+  // Design facts to report (gain, residual, ...), as JSON.
+  virtual Json describe() const { return Json::object(); }
+};
+
+using PriorRegistry = Registry<Prior, const PriorContext&>;
+
+// Builds the prior of a config block by its "type".
+inline std::unique_ptr<Prior> make_prior(ConfigReader& block, const PriorContext& context) {
+  return PriorRegistry::instance().build(block, context);
+}
+
+}  // namespace guidedrl

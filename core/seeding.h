@@ -1,0 +1,24 @@
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+
+namespace guidedrl {
+
+// SplitMix64 finaliser: a well-mixed 64-bit value from any 64-bit input.
+inline uint64_t mix_seed(uint64_t value) {
+  value += 0x9e3779b97f4a7c15ULL;
+  value = (value ^ (value >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  value = (value ^ (value >> 27)) * 0x94d049bb133111ebULL;
+  return value ^ (value >> 31);
+}
+
+// An independent seed for one named stream of a run ("agent", "env", "eval", ...), so that
+// adding a consumer of randomness does not shift the others.
+inline uint64_t derive_seed(uint64_t base, std::string_view stream) {
+  uint64_t hash = 1469598103934665603ULL;  // FNV-1a over the stream name
+  for (char c : stream) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+  return mix_seed(base ^ mix_seed(hash));
+}
+
+}  // namespace guidedrl

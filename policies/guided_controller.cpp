@@ -1,0 +1,30 @@
+#include "policies/guided_controller.h"
+
+#include <algorithm>
+
+namespace guidedrl {
+
+GuidedController::GuidedController(std::shared_ptr<const Prior> prior,
+                                   std::optional<double> force_limit)
+    : prior_(std::move(prior)), force_limit_(force_limit) {}
+
+double GuidedController::prior_force(const double* state) const {
+  if (!prior_) return 0.0;
+  double force = 0.0;
+  prior_->act(state, &force);
+  return force;
+}
+
+ControlSplit GuidedController::compose(double rl, const double* state) const {
+  ControlSplit split;
+  split.rl = rl;
+  split.prior = prior_force(state);
+  split.total = split.rl + split.prior;
+  if (force_limit_ && std::abs(split.total) > *force_limit_) {
+    split.total = std::clamp(split.total, -*force_limit_, *force_limit_);
+    split.saturated = true;
+  }
+  return split;
+}
+
+}  // namespace guidedrl

@@ -1,0 +1,79 @@
+#include <catch2/catch.hpp>
+
+#include "core/config.h"
+#include "core/error.h"
+
+using namespace guidedrl;
+
+namespace {
+
+ConfigDocument document(const std::string& text) {
+  ConfigDocument doc;
+  doc.root = Json::parse(text);
+  doc.origin = std::make_shared<ConfigOrigin>(ConfigOrigin{"test.json", "/configs"});
+  return doc;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("config reader fills defaults and echoes them into the document") {
+  auto doc = document(R"({"env": {"mass": 2.0}})");
+  auto env = doc.reader("env");
+  CHECK(env.number("mass", 1.0, Range::positive()) == 2.0);
+  CHECK(env.number("damping", 0.4) == 0.4);
+  env.done();
+  CHECK(doc.root["env"]["damping"] == 0.4);
+}
+
+TEST_CASE("config errors name the file, the path, the value and what is accepted") {
+  auto doc = document(R"({"env": {"mass": -1, "dampng": 0.4, "steps": 2.5, "kind": "x"}})");
+  auto env = doc.reader("env");
+  const std::string range = error_of([&] { env.number("mass", 1.0, Range::positive()); });
+  CHECK(range == "test.json: env.mass = -1: expected a number > 0");
+  const std::string integer = error_of([&] { env.integer("steps", 10, Range::at_least(1)); });
+  CHECK(integer.find("env.steps = 2.5: expected an integer") != std::string::npos);
+  const std::string choice = error_of([&] { env.string("kind", "a", {"linear", "hold"}); });
+  CHECK(choice.find("expected one of linear, hold") != std::string::npos);
+  env.accept("mass");
+  env.accept("kind");
+  env.number("damping", 0.0);
+  const std::string unknown = error_of([&] { env.done(); });
+  CHECK(unknown.find("env.dampng: unknown key; did you mean \"env.damping\"?") !=
+        std::string::npos);
+}
+
+TEST_CASE("overrides set nested values as JSON, bare words as strings") {
+  Json root = Json::parse(R"({"agent": {"type": "lac", "widths": [1, 2]}})");
+  apply_override(root, "agent.type=sac");
+  apply_override(root, "agent.lr=0.001");
+  apply_override(root, "agent.widths.1=7");
+  apply_override(root, "env.cost_weights=[1,2,3]");
+  CHECK(root["agent"]["type"] == "sac");
+  CHECK(root["agent"]["lr"] == 0.001);
+  CHECK(root["agent"]["widths"][1] == 7);
+  CHECK(root["env"]["cost_weights"].size() == 3);
+  CHECK_THROWS_AS(apply_override(root, "noequals"), InputError);
+  CHECK_THROWS_AS(apply_override(root, "agent.widths.5=1"), InputError);
+}
+
+TEST_CASE("paths are relative to the config file and expand environment variables") {
+  ::setenv("GUIDEDRL_TEST_DIR", "/data", 1);
+  ::unsetenv("GUIDEDRL_TEST_UNSET");
+  auto doc = document(R"({"a": "rec.csv", "b": "${GUIDEDRL_TEST_DIR}/r.csv",
+                          "c": "${GUIDEDRL_TEST_UNSET}/r.csv", "d": "builtin:x"})");
+  auto top = doc.top();
+  CHECK(top.path_value("a") == "/configs/rec.csv");
+  CHECK(top.path_value("b") == "/data/r.csv");
+  CHECK(top.path_value("d") == "builtin:x");
+  const std::string unset = error_of([&] { top.path_value("c"); });
+  CHECK(unset.find("GUIDEDRL_TEST_UNSET") != std::string::npos);
+}
