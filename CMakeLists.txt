@@ -47,6 +47,10 @@ guidedrl_library(guidedrl_algorithms algorithms)
 target_link_libraries(guidedrl_algorithms PUBLIC guidedrl_policies)
 guidedrl_library(guidedrl_experiments experiments)
 target_link_libraries(guidedrl_experiments PUBLIC guidedrl_envs guidedrl_algorithms CLI11::CLI11)
+execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                OUTPUT_VARIABLE GUIDEDRL_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+target_compile_definitions(guidedrl_experiments PRIVATE GUIDEDRL_VERSION="${PROJECT_VERSION}"
+                           GUIDEDRL_GIT_REVISION="${GUIDEDRL_GIT_REVISION}")
 
 # Links the objects of every component library, so that all name registrations are kept.
 function(guidedrl_link_components target)

@@ -79,6 +79,7 @@ const std::vector<float>& DuffingEnv::reset(std::optional<uint64_t> seed) {
 
   const double ground = track_.at(0.0);
   const double prior = controller_.prior_force(state_.data());
+  prior_now_ = prior;
   std::fill(reset_signals_.begin(), reset_signals_.end(), 0.0);
   reset_signals_[kGroundAcc] = ground;
   reset_signals_[kForcePrior] = prior;
@@ -113,7 +114,7 @@ void DuffingEnv::integrate(double u, double t0, double t1) {
 const Step& DuffingEnv::step(const float* action) {
   const double t0 = step_index_ * options_.dt;
   const double t1 = (step_index_ + 1) * options_.dt;
-  const ControlSplit control = controller_.compose(static_cast<double>(action[0]), state_.data());
+  const ControlSplit control = controller_.compose(static_cast<double>(action[0]), prior_now_);
   integrate(control.total, t0, t1);
   ++step_index_;
 
@@ -121,6 +122,7 @@ const Step& DuffingEnv::step(const float* action) {
   const double abs_acc = options_.plant.absolute_acceleration(x, v, control.total);
   const double ground = track_.at(t1);
   const double prior_next = controller_.prior_force(state_.data());
+  prior_now_ = prior_next;
   const auto& w = options_.cost_weights;
   const double cost = w[0] * std::abs(x) + w[1] * std::abs(abs_acc) + w[2] * std::abs(control.total);
 

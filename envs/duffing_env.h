@@ -61,6 +61,7 @@ class DuffingEnv : public Env {
   int observed_signals_;  // 3 without a prior column, 4 with
 
   OdeState<2> state_{};
+  double prior_now_ = 0.0;  // α·fψ at the current state (observed, then applied next step)
   int step_index_ = 0;
   uint64_t next_seed_ = 0;
   Step step_;

@@ -15,10 +15,10 @@ double GuidedController::prior_force(const double* state) const {
   return force;
 }
 
-ControlSplit GuidedController::compose(double rl, const double* state) const {
+ControlSplit GuidedController::compose(double rl, double prior) const {
   ControlSplit split;
   split.rl = rl;
-  split.prior = prior_force(state);
+  split.prior = prior;
   split.total = split.rl + split.prior;
   if (force_limit_ && std::abs(split.total) > *force_limit_) {
     split.total = std::clamp(split.total, -*force_limit_, *force_limit_);

@@ -22,9 +22,10 @@ class GuidedController {
   // prior may be null (no guidance); force_limit absent means unlimited.
   GuidedController(std::shared_ptr<const Prior> prior, std::optional<double> force_limit);
 
-  // Single-force plants: state holds the prior's measured state.
-  ControlSplit compose(double rl, const double* state) const;
+  // Single-force plants. prior_force(state) evaluates α·fψ on the measured state; compose() adds
+  // it to the RL part (split so that an env evaluates the prior once per step).
   double prior_force(const double* state) const;
+  ControlSplit compose(double rl, double prior) const;
   const Prior* prior() const { return prior_.get(); }
   bool guided() const { return prior_ && !prior_->is_zero(); }
 

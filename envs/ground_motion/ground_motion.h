@@ -11,10 +11,10 @@ namespace guidedrl {
 
 // A ground-acceleration history sampled at a fixed period.
 struct GroundMotionRecord {
-  std::string name;            // e.g. the file stem or "kanai_tajimi#3"
-  double dt = 0.0;             // sample period [s]
-  std::vector<double> accel;   // [m/s^2], sample i at time i * dt
-  uint64_t seed = 0;           // generator seed (0 for files)
+  std::string name;           // e.g. the file stem or "kanai_tajimi:<seed>"
+  double dt = 0.0;            // sample period [s]
+  std::vector<double> accel;  // [m/s^2], sample i at time i * dt
+  uint64_t seed = 0;          // generator seed (0 for files)
 
   double duration() const { return accel.empty() ? 0.0 : dt * (accel.size() - 1); }
   double pga() const;
@@ -27,16 +27,23 @@ enum class Interpolation {
   kLinear,  // linear between samples (the physically better default)
 };
 
+class KanaiTajimiGenerator;
+
 // Where an env gets the ground motion of each episode. The draw depends only on the episode's
-// reset seed and on how many episodes came before, so two envs reset alike see the same records.
+// reset seed and on how many draws came before, so two envs reset alike see the same records.
 class GroundMotionSource {
  public:
   virtual ~GroundMotionSource() = default;
   virtual std::shared_ptr<const GroundMotionRecord> draw(uint64_t seed) = 0;
   virtual Interpolation interpolation() const = 0;
+  // The generator behind every draw, when there is one (for analytical checks), else nullptr.
+  virtual const KanaiTajimiGenerator* generator() const { return nullptr; }
 };
 
-// Builds the source described by an `env.ground_motion` block.
+// Builds the source described by an `env.ground_motion` block:
+//   type "record": one file or built-in (record_source.h),
+//   type "kanai_tajimi": a seeded generator (kanai_tajimi.h),
+//   type "list": `records`, a list of such blocks, drawn per episode by `per_episode`.
 std::unique_ptr<GroundMotionSource> make_ground_motion(ConfigReader& block);
 
 }  // namespace guidedrl

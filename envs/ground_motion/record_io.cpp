@@ -1,9 +1,14 @@
 #include "envs/ground_motion/record_io.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <sstream>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -12,6 +17,8 @@
 namespace guidedrl {
 
 namespace {
+
+constexpr double kStandardGravity = 9.80665;  // [m/s^2]
 
 bool parse_number(const std::string& cell, double* value) {
   const char* begin = cell.c_str();
@@ -31,24 +38,81 @@ std::vector<std::string> split(const std::string& line) {
   return cells;
 }
 
-}  // namespace
-
-double GroundMotionRecord::pga() const {
-  double peak = 0.0;
-  for (double a : accel) peak = std::max(peak, std::abs(a));
-  return peak;
+std::string upper(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return text;
 }
 
-double GroundMotionRecord::rms() const {
-  if (accel.empty()) return 0.0;
-  double sum = 0.0;
-  for (double a : accel) sum += a * a;
-  return std::sqrt(sum / accel.size());
+std::ifstream open_record(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": ground-motion record not found or not readable");
+  return in;
+}
+
+// Metres per second squared per unit of an AT2 header ("UNITS OF G").
+double at2_unit_scale(const std::string& path, const std::string& header) {
+  static const std::vector<std::pair<std::string, double>> units = {
+      {"G", kStandardGravity}, {"CM/S/S", 0.01},   {"CM/S^2", 0.01}, {"CM/SEC/SEC", 0.01},
+      {"GAL", 0.01},           {"M/S/S", 1.0},     {"M/S^2", 1.0},   {"M/SEC/SEC", 1.0},
+      {"MM/S/S", 0.001},       {"MM/S^2", 0.001}};
+  std::string accepted;
+  for (const auto& unit : units) accepted += (accepted.empty() ? "" : ", ") + unit.first;
+  const std::string text = upper(header);
+  if (text.find("VELOCITY") != std::string::npos || text.find("DISPLACEMENT") != std::string::npos) {
+    throw InputError(fmt::format("{}:3: \"{}\" is not an acceleration record", path, header));
+  }
+  const size_t at = text.find("UNITS OF");
+  if (at == std::string::npos) {
+    throw InputError(fmt::format("{}:3: \"{}\" names no units; expected \"... UNITS OF <unit>\" "
+                                 "with one of {}",
+                                 path, header, accepted));
+  }
+  std::istringstream rest(text.substr(at + 8));
+  std::string unit;
+  rest >> unit;
+  while (!unit.empty() && (unit.back() == ',' || unit.back() == '.')) unit.pop_back();
+  for (const auto& known : units) {
+    if (known.first == unit) return known.second;
+  }
+  throw InputError(fmt::format("{}:3: unknown unit \"{}\"; accepted units: {}", path, unit,
+                               accepted));
+}
+
+// NPTS and DT from the 4th header line, in the NGA-West2 layout "NPTS=   5372, DT=   .0100 SEC"
+// or the older "  5372    .0100    NPTS, DT".
+std::pair<long, double> at2_size(const std::string& path, const std::string& header) {
+  const std::string text = upper(header);
+  const size_t npts = text.find("NPTS=");
+  const size_t dt = text.find("DT=");
+  char* end = nullptr;
+  long count = -1;
+  double period = -1.0;
+  if (npts != std::string::npos && dt != std::string::npos) {
+    count = std::strtol(text.c_str() + npts + 5, &end, 10);
+    period = std::strtod(text.c_str() + dt + 3, &end);
+  } else if (text.find("NPTS") != std::string::npos) {
+    count = std::strtol(text.c_str(), &end, 10);
+    period = std::strtod(end, &end);
+  }
+  if (count < 2 || !(period > 0.0) || !std::isfinite(period)) {
+    throw InputError(fmt::format("{}:4: \"{}\": expected \"NPTS= n, DT= x SEC\" (or \"n x NPTS, "
+                                 "DT\") with n >= 2 and x > 0",
+                                 path, header));
+  }
+  return {count, period};
+}
+
+}  // namespace
+
+std::optional<RecordFormat> record_format_from_extension(const std::string& path) {
+  const std::string extension = upper(std::filesystem::path(path).extension().string());
+  if (extension == ".CSV") return RecordFormat::kCsv;
+  if (extension == ".AT2") return RecordFormat::kAt2;
+  return std::nullopt;
 }
 
 GroundMotionRecord read_csv_record(const std::string& path, std::optional<double> dt) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": ground-motion record not found or not readable");
+  std::ifstream in = open_record(path);
   GroundMotionRecord record;
   record.name = std::filesystem::path(path).stem().string();
   std::vector<double> times;
@@ -64,7 +128,9 @@ GroundMotionRecord read_csv_record(const std::string& path, std::optional<double
     if (columns == 0 && !parse_number(cells[0], &first)) {
       // A header line: time and acceleration columns, or one acceleration column.
       columns = cells.size();
-      if (columns > 2) throw InputError(fmt::format("{}:{}: expected 1 or 2 columns", path, line_number));
+      if (columns > 2) {
+        throw InputError(fmt::format("{}:{}: expected 1 or 2 columns", path, line_number));
+      }
       continue;
     }
     if (columns == 0) columns = cells.size();
@@ -96,6 +162,11 @@ GroundMotionRecord read_csv_record(const std::string& path, std::optional<double
             path, step, i - 1, i, record.dt));
       }
     }
+    if (dt && std::abs(*dt - record.dt) > 1e-6 * record.dt) {
+      throw InputError(fmt::format("{}: the time column has period {} s, but dt = {} s was given; "
+                                   "remove dt (it is for one-column records)",
+                                   path, record.dt, *dt));
+    }
   } else {
     if (!dt) {
       throw InputError(path + ": one-column record needs its sample period (ground_motion.dt)");
@@ -103,6 +174,64 @@ GroundMotionRecord read_csv_record(const std::string& path, std::optional<double
     record.dt = *dt;
   }
   return record;
+}
+
+GroundMotionRecord read_at2_record(const std::string& path) {
+  std::ifstream in = open_record(path);
+  std::string header[4];
+  for (int i = 0; i < 4; ++i) {
+    if (!std::getline(in, header[i])) {
+      throw InputError(fmt::format("{}: only {} lines; an AT2 record has a 4-line header", path, i));
+    }
+    if (!header[i].empty() && header[i].back() == '\r') header[i].pop_back();
+  }
+  const double scale = at2_unit_scale(path, header[2]);
+  const auto [count, dt] = at2_size(path, header[3]);
+
+  GroundMotionRecord record;
+  record.name = std::filesystem::path(path).stem().string();
+  record.dt = dt;
+  record.accel.reserve(static_cast<size_t>(count));
+  std::string line;
+  for (size_t line_number = 5; std::getline(in, line); ++line_number) {
+    // strtod in a loop also splits fixed-width fields that touch ("1.0E-03-2.0E-03").
+    const char* p = line.c_str();
+    while (true) {
+      while (std::isspace(static_cast<unsigned char>(*p))) ++p;
+      if (*p == '\0') break;
+      char* end = nullptr;
+      const double value = std::strtod(p, &end);
+      if (end == p || !std::isfinite(value)) {
+        throw InputError(fmt::format("{}:{}: \"{}\" is not a number", path, line_number,
+                                     std::string(p).substr(0, 20)));
+      }
+      record.accel.push_back(value * scale);
+      p = end;
+    }
+  }
+  const long found = static_cast<long>(record.accel.size());
+  if (found != count) {
+    throw InputError(fmt::format("{}: the header says NPTS = {}, but the file holds {} values{}",
+                                 path, count, found, found < count ? " (truncated file?)" : ""));
+  }
+  return record;
+}
+
+std::shared_ptr<const GroundMotionRecord> load_record(const std::string& path, RecordFormat format,
+                                                      std::optional<double> dt) {
+  using Key = std::tuple<std::string, RecordFormat, std::optional<double>>;
+  static std::mutex mutex;
+  static std::map<Key, std::shared_ptr<const GroundMotionRecord>> cache;
+  const Key key{path, format, dt};
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto it = cache.find(key);
+    if (it != cache.end()) return it->second;
+  }
+  auto record = std::make_shared<const GroundMotionRecord>(
+      format == RecordFormat::kAt2 ? read_at2_record(path) : read_csv_record(path, dt));
+  std::lock_guard<std::mutex> lock(mutex);
+  return cache.emplace(key, std::move(record)).first->second;
 }
 
 }  // namespace guidedrl

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "core/config.h"
+#include "core/registry.h"
 
 namespace guidedrl {
 

@@ -1,0 +1,62 @@
+#pragma once
+
+#include <memory>
+
+#include <torch/torch.h>
+
+#include "policies/dual_variable.h"
+#include "policies/networks/lyapunov_critic.h"
+#include "policies/off_policy_agent.h"
+
+namespace guidedrl {
+
+// LAC (Han et al. 2020) as algorithms.md describes it, registered as "lac".
+struct LacOptions {
+  OffPolicyOptions common = defaults();
+  double alpha3 = 0.995;  // weight of the cost in the Lyapunov decrease (released code)
+  double lambda = 1.0;    // initial multiplier λ, clipped to [0, 1]
+
+  // The paper's values, with its released code's where the two differ (paper-method §6).
+  static OffPolicyOptions defaults();
+  static LacOptions from_config(ConfigReader& block, int action_dim);
+};
+
+// Critic target y = c + γ (1 - d) L'(s', a''), all [B].
+torch::Tensor lyapunov_target(const torch::Tensor& cost, const torch::Tensor& done,
+                              const torch::Tensor& next_lyapunov, double gamma);
+// Lyapunov decrease Δ = mean(L(s', ã') - sg(L(s, a)) + α3 c): only L(s', ã') carries gradient.
+torch::Tensor lyapunov_decrease(const torch::Tensor& next_lyapunov, const torch::Tensor& lyapunov,
+                                const torch::Tensor& cost, double alpha3);
+
+class LacAgent : public OffPolicyAgent {
+ public:
+  LacAgent(const AgentSpec& spec, const LacOptions& options);
+  static std::unique_ptr<Agent> create(ConfigReader& block, const AgentSpec& spec);
+
+  // Stats: critic_loss, actor_loss, lyapunov (mean L(s, a)), lyapunov_decrease (Δ), entropy
+  // (-mean log π), lambda_loss, entropy_weight_loss, and lambda and entropy_weight after the step.
+  UpdateStats update() override;
+  double update_flops() const override;
+
+  LyapunovCritic& critic() { return critic_; }
+  LyapunovCritic& target_critic() { return target_critic_; }
+  SquashedGaussianActor& target_actor() { return target_actor_; }
+  double lambda() const { return lambda_.value(); }
+
+ protected:
+  std::string algorithm() const override { return "lac"; }
+  void save_state(torch::serialize::OutputArchive& archive) const override;
+  void load_state(torch::serialize::InputArchive& archive) override;
+
+ private:
+  LacOptions lac_;
+  LyapunovCritic critic_;
+  LyapunovCritic target_critic_;
+  SquashedGaussianActor target_actor_;
+  torch::optim::Adam critic_optimizer_;
+  DualVariable lambda_;
+  torch::Tensor target_noise_;  // [B, action_dim]
+  torch::Tensor actor_noise_;   // [2B, action_dim]: rows for s, then for s'
+};
+
+}  // namespace guidedrl

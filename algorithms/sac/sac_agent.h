@@ -1,0 +1,52 @@
+#pragma once
+
+#include <memory>
+
+#include <torch/torch.h>
+
+#include "policies/networks/twin_q_critic.h"
+#include "policies/off_policy_agent.h"
+
+namespace guidedrl {
+
+// SAC v2 with automatic entropy tuning (Haarnoja et al. 2018), registered as "sac".
+struct SacOptions {
+  OffPolicyOptions common = defaults();
+
+  // SAC v2's defaults: lr 3e-4, γ 0.99, batch 256, 2 × 256 ReLU, τ 0.005, bootstrap on truncation.
+  static OffPolicyOptions defaults();
+  static SacOptions from_config(ConfigReader& block, int action_dim);
+};
+
+// Soft target y = r + γ (1 - d) (min(Q̄1, Q̄2)(s', a') - β_H log π(a'|s')), all [B].
+torch::Tensor soft_q_target(const torch::Tensor& reward, const torch::Tensor& done,
+                            const torch::Tensor& next_q1, const torch::Tensor& next_q2,
+                            const torch::Tensor& next_log_prob, double entropy_weight,
+                            double gamma);
+
+class SacAgent : public OffPolicyAgent {
+ public:
+  SacAgent(const AgentSpec& spec, const SacOptions& options);
+  static std::unique_ptr<Agent> create(ConfigReader& block, const AgentSpec& spec);
+
+  // Stats: critic_loss, actor_loss, q (mean min Q on the actor's actions), entropy
+  // (-mean log π), entropy_weight_loss, and entropy_weight after the step.
+  UpdateStats update() override;
+  double update_flops() const override;
+
+  TwinQCritic& critic() { return critic_; }
+  TwinQCritic& target_critic() { return target_critic_; }
+
+ protected:
+  std::string algorithm() const override { return "sac"; }
+  void save_state(torch::serialize::OutputArchive& archive) const override;
+  void load_state(torch::serialize::InputArchive& archive) override;
+
+ private:
+  TwinQCritic critic_;
+  TwinQCritic target_critic_;
+  torch::optim::Adam critic_optimizer_;
+  torch::Tensor target_noise_, actor_noise_;  // [B, action_dim] each
+};
+
+}  // namespace guidedrl

@@ -1,0 +1,24 @@
+#pragma once
+
+#include <memory>
+
+#include "core/env.h"
+
+namespace guidedrl {
+
+// An env together with the prior that guides it.
+struct ControlledEnv {
+  std::shared_ptr<const Prior> prior;
+  std::unique_ptr<Env> env;
+};
+
+// Builds the prior of `prior_block`, then the env of `env_block` guided by it. Both blocks are
+// read in place, so their defaults are echoed into the document. The prior is designed for the
+// env's control period (`env.dt`).
+ControlledEnv build_controlled_env(ConfigReader env_block, ConfigReader prior_block);
+
+// The same from JSON copies (for baselines and evaluation envs that vary one block of a config).
+ControlledEnv build_controlled_env(Json env_json, Json prior_json,
+                                   std::shared_ptr<const ConfigOrigin> origin);
+
+}  // namespace guidedrl

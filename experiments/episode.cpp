@@ -1,0 +1,62 @@
+#include "experiments/episode.h"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+namespace guidedrl {
+
+std::string Timeseries::to_csv(const std::vector<std::string>& columns) const {
+  std::vector<size_t> picked;
+  const std::vector<std::string>& header = columns.empty() ? names : columns;
+  for (const auto& column : header) {
+    picked.push_back(std::find(names.begin(), names.end(), column) - names.begin());
+  }
+  std::string out;
+  for (size_t i = 0; i < header.size(); ++i) out += (i ? "," : "") + header[i];
+  out += '\n';
+  for (const auto& row : rows) {
+    for (size_t i = 0; i < picked.size(); ++i) {
+      out += fmt::format(i ? ",{:.17g}" : "{:.17g}", row.at(picked[i]));
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+ActionFunction zero_action() {
+  return [](const std::vector<float>&, float* action) { action[0] = 0.0f; };
+}
+
+EpisodeResult run_episode(Env& env, uint64_t seed, const ActionFunction& act,
+                          Timeseries* timeseries) {
+  ResponseAccumulator response(env.signal_names());
+  std::vector<float> action(env.action_dim(), 0.0f);
+  std::vector<float> observation = env.reset(seed);
+  if (timeseries) {
+    timeseries->names = env.signal_names();
+    timeseries->rows.clear();
+    timeseries->rows.reserve(env.max_episode_steps());
+  }
+  EpisodeResult result;
+  result.episode_info = env.episode_info();
+  for (int k = 0; k < env.max_episode_steps(); ++k) {
+    act(observation, action.data());
+    const Step& step = env.step(action.data());
+    response.add(step.info.signals);
+    if (timeseries) timeseries->rows.push_back(step.info.signals);
+    result.total_cost += step.info.cost;
+    result.total_reward += step.reward;
+    if (step.terminated) {
+      result.terminated = true;
+      result.termination_reason = step.info.termination_reason;
+      break;
+    }
+    if (step.truncated) break;
+    observation = step.observation;
+  }
+  result.response = response.finish();
+  return result;
+}
+
+}  // namespace guidedrl

@@ -1,0 +1,75 @@
+#include "experiments/evaluation.h"
+
+#include <filesystem>
+
+#include "core/files.h"
+
+namespace guidedrl {
+
+namespace {
+
+const std::vector<std::string> kColumns = {"time",  "x",        "v",          "abs_acc", "ground_acc",
+                                           "force", "force_rl", "force_prior"};
+
+Json env_for(const EvalRecord& record, const Json& env) {
+  Json out = env;
+  out["ground_motion"] = record.ground_motion;
+  if (record.steps) out["steps"] = *record.steps;
+  return out;
+}
+
+Json metrics_of(const EpisodeResult& result) {
+  Json m = result.response.to_json();
+  m["total_cost"] = result.total_cost;
+  if (result.terminated) m["termination_reason"] = result.termination_reason;
+  return m;
+}
+
+}  // namespace
+
+ActionFunction deterministic_policy(Agent& agent) {
+  return [&agent](const std::vector<float>& observation, float* action) {
+    agent.act(observation.data(), true, action);
+  };
+}
+
+RecordEvaluator::RecordEvaluator(const EvalRecord& record, const EvaluationBlocks& blocks)
+    : record_(record) {
+  const Json env = env_for(record, blocks.env);
+  policy_env_ = build_controlled_env(env, blocks.prior, blocks.origin);
+  uncontrolled_env_ = build_controlled_env(env, Json{{"type", "zero"}}, blocks.origin);
+  if (blocks.prior.value("type", "zero") != "zero") {
+    prior_env_ = build_controlled_env(env, blocks.prior, blocks.origin);
+  }
+  if (blocks.lqr_baseline) lqr_env_ = build_controlled_env(env, *blocks.lqr_baseline, blocks.origin);
+}
+
+double RecordEvaluator::cost(Agent& agent, uint64_t seed) {
+  return run_episode(*policy_env_.env, seed, deterministic_policy(agent)).total_cost;
+}
+
+Json RecordEvaluator::evaluate(Agent& agent, uint64_t seed, const std::string& directory) {
+  std::filesystem::create_directories(directory);
+  Timeseries series;
+  const EpisodeResult policy =
+      run_episode(*policy_env_.env, seed, deterministic_policy(agent), &series);
+  Json metrics = metrics_of(policy);
+  metrics["record"] = policy.episode_info;
+  write_file_atomic(directory + "/timeseries.csv", series.to_csv(kColumns));
+
+  const auto baseline = [&](const std::string& name, ControlledEnv& controlled) {
+    const EpisodeResult result = run_episode(*controlled.env, seed, zero_action(), &series);
+    metrics[name] = metrics_of(result);
+    if (controlled.prior && !controlled.prior->is_zero()) {
+      metrics[name]["prior"] = controlled.prior->describe();
+    }
+    write_file_atomic(directory + "/timeseries_" + name + ".csv", series.to_csv(kColumns));
+  };
+  baseline("uncontrolled", uncontrolled_env_);
+  if (prior_env_) baseline("prior", *prior_env_);
+  if (lqr_env_) baseline("lqr", *lqr_env_);
+  write_json_atomic(directory + "/metrics.json", metrics);
+  return metrics;
+}
+
+}  // namespace guidedrl

@@ -1,0 +1,42 @@
+#include "experiments/run_metadata.h"
+
+#include <Eigen/Core>
+#include <fmt/format.h>
+#include <spdlog/version.h>
+#include <torch/version.h>
+
+namespace guidedrl {
+
+#ifndef GUIDEDRL_GIT_REVISION
+#define GUIDEDRL_GIT_REVISION "unknown"
+#endif
+#ifndef GUIDEDRL_VERSION
+#define GUIDEDRL_VERSION "0.0.0"
+#endif
+
+void accept_run_sections(ConfigReader& top) {
+  for (const char* section :
+       {"seed", "env", "prior", "agent", "train", "eval", "test", "sweep", "safety", "name",
+        "description"}) {
+    top.accept(section);
+  }
+}
+
+Json resolved_config(const ConfigDocument& doc) {
+  Json resolved = doc.root;
+  resolved["guidedrl"] = {
+      {"version", GUIDEDRL_VERSION},
+      {"git_revision", GUIDEDRL_GIT_REVISION},
+      {"config_file", doc.origin->file},
+      {"libraries",
+       {{"libtorch", TORCH_VERSION},
+        {"eigen", fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION,
+                              EIGEN_MINOR_VERSION)},
+        {"nlohmann_json", fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR,
+                                      NLOHMANN_JSON_VERSION_MINOR, NLOHMANN_JSON_VERSION_PATCH)},
+        {"spdlog", fmt::format("{}.{}.{}", SPDLOG_VER_MAJOR, SPDLOG_VER_MINOR, SPDLOG_VER_PATCH)},
+        {"fmt", FMT_VERSION}}}};
+  return resolved;
+}
+
+}  // namespace guidedrl

@@ -1,0 +1,15 @@
+#pragma once
+
+#include "core/config.h"
+
+namespace guidedrl {
+
+// The top-level sections of an experiment config. Commands that use only some of them accept the
+// others, so one config serves `simulate`, `run` and `sweep`.
+void accept_run_sections(ConfigReader& top);
+
+// The document as run (defaults filled) with a `guidedrl` block: version, git revision and
+// library versions, so a results directory says what produced it.
+Json resolved_config(const ConfigDocument& doc);
+
+}  // namespace guidedrl

@@ -1,0 +1,426 @@
+#include "experiments/trainer.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include <fmt/format.h>
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/spdlog.h>
+
+#include "core/error.h"
+#include "core/files.h"
+#include "core/interrupt.h"
+#include "core/progress.h"
+#include "core/seeding.h"
+#include "experiments/run_metadata.h"
+
+namespace guidedrl {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Update statistics that progress.csv reports, averaged over an episode's updates.
+const std::vector<std::string> kStatColumns = {"critic_loss",    "actor_loss", "lambda",
+                                               "entropy_weight", "entropy",    "lyapunov_decrease"};
+
+std::vector<std::string> progress_columns() {
+  std::vector<std::string> columns = {"episode",
+                                      "env_steps",
+                                      "return",
+                                      "cost",
+                                      "train_peak_abs_acceleration",
+                                      "train_rms_abs_acceleration",
+                                      "peak_displacement",
+                                      "peak_force",
+                                      "uncontrolled_peak_abs_acceleration",
+                                      "exceeded_uncontrolled",
+                                      "record"};
+  columns.insert(columns.end(), kStatColumns.begin(), kStatColumns.end());
+  columns.insert(columns.end(), {"updates", "eval_cost", "wall_seconds"});
+  return columns;
+}
+
+std::string cell(double value) { return fmt::format("{:.10g}", value); }
+
+uint64_t episode_seed(uint64_t run_seed, int episode) {
+  return mix_seed(derive_seed(run_seed, "train_episode") + static_cast<uint64_t>(episode));
+}
+
+}  // namespace
+
+const char* to_string(RunStatus status) {
+  switch (status) {
+    case RunStatus::kOk: return "ok";
+    case RunStatus::kDiverged: return "diverged";
+    case RunStatus::kInterrupted: return "interrupted";
+    case RunStatus::kFailed: return "failed";
+  }
+  return "failed";
+}
+
+// What the summary needs of every finished episode.
+struct Trainer::EpisodeRecord {
+  double peak = 0, rms = 0, uncontrolled_peak = 0;
+};
+
+// Everything the trainer carries across episodes (saved with each checkpoint).
+struct Trainer::State {
+  int episodes_done = 0;
+  long env_steps = 0;
+  long updates = 0;
+  double best_eval_cost = std::numeric_limits<double>::infinity();
+  int best_episode = 0;
+  double wall_seconds = 0;  // of earlier sessions of this run
+  std::vector<EpisodeRecord> episodes;
+  std::chrono::steady_clock::time_point session_start = std::chrono::steady_clock::now();
+
+  double elapsed() const {
+    return wall_seconds +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - session_start).count();
+  }
+
+  Json to_json() const {
+    Json peaks = Json::array();
+    for (const auto& e : episodes) peaks.push_back({e.peak, e.rms, e.uncontrolled_peak});
+    return {{"episodes_done", episodes_done}, {"env_steps", env_steps},
+            {"updates", updates},             {"best_eval_cost", best_eval_cost},
+            {"best_episode", best_episode},   {"wall_seconds", elapsed()},
+            {"episodes", peaks}};
+  }
+
+  void from_json(const Json& j) {
+    episodes_done = j.at("episodes_done");
+    env_steps = j.at("env_steps");
+    updates = j.at("updates");
+    best_eval_cost = j.at("best_eval_cost").is_number() ? j.at("best_eval_cost").get<double>()
+                                                        : std::numeric_limits<double>::infinity();
+    best_episode = j.at("best_episode");
+    wall_seconds = j.at("wall_seconds");
+    episodes.clear();
+    for (const auto& e : j.at("episodes")) episodes.push_back({e[0], e[1], e[2]});
+    session_start = std::chrono::steady_clock::now();
+  }
+};
+
+Trainer::Trainer(ConfigDocument doc, std::string run_directory)
+    : doc_(std::move(doc)), directory_(std::move(run_directory)), state_(std::make_unique<State>()) {
+  ConfigReader top = doc_.top();
+  seed_ = static_cast<uint64_t>(top.integer("seed", 0, Range::non_negative()));
+  env_ = build_controlled_env(top.child("env"), top.child("prior"));
+  ConfigReader train = top.child("train");
+  train_ = TrainOptions::from_config(train);
+  ConfigReader eval = top.child("eval");
+  eval_ = EvalOptions::from_config(eval, doc_.root["env"]["ground_motion"]);
+  ConfigReader test = top.child("test");
+  test_ = TestOptions::from_config(test, eval_, doc_.root["prior"]);
+
+  const AgentSpec spec{env_.env->observation_dim(), env_.env->action_dim(),
+                       derive_seed(seed_, "agent")};
+  ConfigReader agent = top.child("agent", false);
+  agent_ = make_agent(agent, spec);
+  accept_run_sections(top);
+  top.done();
+
+  uncontrolled_env_ = build_controlled_env(doc_.root["env"], Json{{"type", "zero"}}, doc_.origin);
+  const EvaluationBlocks blocks{doc_.root["env"], doc_.root["prior"], test_.lqr_baseline,
+                                doc_.origin};
+  for (const auto& record : eval_.records) {
+    evaluators_.push_back(std::make_unique<RecordEvaluator>(record, blocks));
+  }
+}
+
+Trainer::~Trainer() = default;
+
+void Trainer::open_logs(bool resume) {
+  const std::string progress = directory_ + "/progress.csv";
+  const std::string monitor = directory_ + "/monitor.csv";
+  if (resume) {
+    progress_ = std::make_unique<CsvLog>(
+        CsvLog::resume(progress, progress_columns(), 0, state_->episodes_done));
+    monitor_ = std::make_unique<CsvLog>(
+        CsvLog::resume(monitor, {"r", "l", "t"}, 1, state_->episodes_done));
+    return;
+  }
+  progress_ = std::make_unique<CsvLog>(progress, progress_columns());
+  // Stable-Baselines3 Monitor format: a JSON comment line, then reward, length, time.
+  const double t_start =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const std::string env_id = doc_.root["env"].value("type", "env");
+  monitor_ = std::make_unique<CsvLog>(
+      monitor, std::vector<std::string>{"r", "l", "t"},
+      std::vector<std::string>{fmt::format("#{{\"t_start\": {:.3f}, \"env_id\": \"{}\"}}",
+                                           t_start, env_id)});
+}
+
+void Trainer::save_checkpoint(const std::string& name) const {
+  StagedDirectory staged(directory_ + "/checkpoints/" + name);
+  agent_->save(staged.path() + "/agent");
+  write_json_atomic(staged.path() + "/trainer.json", state_->to_json());
+  staged.commit();
+}
+
+bool Trainer::load_checkpoint(const std::string& name) {
+  const std::string dir = directory_ + "/checkpoints/" + name;
+  if (!fs::exists(dir + "/trainer.json")) return false;
+  agent_->load(dir + "/agent");
+  state_->from_json(Json::parse(std::ifstream(dir + "/trainer.json")));
+  return true;
+}
+
+void Trainer::train_episode(int episode) {
+  Env& env = *env_.env;
+  const uint64_t seed = episode_seed(seed_, episode);
+  std::vector<float> observation = env.reset(seed);
+  std::vector<float> action(env.action_dim());
+
+  // Uncontrolled response to the same record: the line that training must stay below.
+  const EpisodeResult uncontrolled = run_episode(*uncontrolled_env_.env, seed, zero_action());
+
+  // Transitions held back until the episode ends (train.store = "episode_end").
+  struct Held {
+    std::vector<float> observation, action, next_observation;
+    double cost;
+    bool terminated, truncated;
+  };
+  std::vector<Held> held;
+
+  ResponseAccumulator response(env.signal_names());
+  std::map<std::string, double> stat_sums;
+  long updates = 0;
+  double total_cost = 0;
+  const int steps = env.max_episode_steps();
+  for (int k = 0; k < steps; ++k) {
+    agent_->act(observation.data(), false, action.data());
+    const Step& step = env.step(action.data());
+    ++state_->env_steps;
+    double cost = step.info.cost;
+    if (train_.inject_nan_at_step && state_->env_steps == *train_.inject_nan_at_step) {
+      cost = std::numeric_limits<double>::quiet_NaN();
+    }
+    response.add(step.info.signals);
+    total_cost += step.info.cost;
+    const Transition transition{observation.data(), action.data(),         -cost, cost,
+                                step.observation.data(), step.terminated, step.truncated};
+    if (train_.store == "step") {
+      agent_->observe(transition);
+    } else {
+      held.push_back({observation, action, step.observation, cost, step.terminated, step.truncated});
+    }
+    if (agent_->stored_transitions() > train_.learning_starts) {
+      for (int u = 0; u < train_.updates_per_step; ++u) {
+        const UpdateStats stats = agent_->update();
+        ++updates;
+        for (const auto& [name, value] : stats) {
+          if (!std::isfinite(value)) {
+            throw DivergenceError(fmt::format(
+                "episode {}, step {} (env step {}): update gave {} = {}", episode, k + 1,
+                state_->env_steps, name, value));
+          }
+          stat_sums[name] += value;
+        }
+      }
+    }
+    if (step.terminated) {
+      throw DivergenceError(fmt::format("episode {}, step {}: {}", episode, k + 1,
+                                        step.info.termination_reason));
+    }
+    observation = step.observation;
+  }
+  for (const Held& h : held) {
+    agent_->observe(Transition{h.observation.data(), h.action.data(), -h.cost, h.cost,
+                               h.next_observation.data(), h.terminated, h.truncated});
+  }
+  state_->updates += updates;
+
+  const ResponseMetrics m = response.finish();
+  const double uncontrolled_peak = uncontrolled.response.peak_abs_acceleration;
+  state_->episodes.push_back({m.peak_abs_acceleration, m.rms_abs_acceleration, uncontrolled_peak});
+  state_->episodes_done = episode;
+
+  std::optional<double> eval_cost;
+  if (episode % eval_.every == 0 || episode == train_.episodes) {
+    double cost_sum = 0;
+    for (auto& evaluator : evaluators_) cost_sum += evaluator->cost(*agent_, derive_seed(seed_, "eval"));
+    eval_cost = cost_sum;
+    if (cost_sum < state_->best_eval_cost) {
+      state_->best_eval_cost = cost_sum;
+      state_->best_episode = episode;
+      save_checkpoint("best");
+    }
+  }
+
+  std::vector<std::string> row = {std::to_string(episode),
+                                   std::to_string(state_->env_steps),
+                                   cell(-total_cost),
+                                   cell(total_cost),
+                                   cell(m.peak_abs_acceleration),
+                                   cell(m.rms_abs_acceleration),
+                                   cell(m.peak_displacement),
+                                   cell(m.peak_force),
+                                   cell(uncontrolled_peak),
+                                   m.peak_abs_acceleration > uncontrolled_peak ? "1" : "0",
+                                   env.episode_label()};
+  for (const auto& name : kStatColumns) {
+    const auto it = stat_sums.find(name);
+    row.push_back(it == stat_sums.end() || updates == 0 ? "" : cell(it->second / updates));
+  }
+  row.push_back(std::to_string(updates));
+  row.push_back(eval_cost ? cell(*eval_cost) : "");
+  row.push_back(fmt::format("{:.3f}", state_->elapsed()));
+  progress_->append(row);
+  monitor_->append({cell(-total_cost), std::to_string(steps), fmt::format("{:.3f}", state_->elapsed())});
+  spdlog::get("run")->info("episode {}: peak abs acc {:.4g} (uncontrolled {:.4g}), cost {:.4g}{}",
+                           episode, m.peak_abs_acceleration, uncontrolled_peak, total_cost,
+                           eval_cost ? fmt::format(", eval cost {:.4g}", *eval_cost) : "");
+}
+
+Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
+  Json summary = {{"status", to_string(status)}};
+  if (!reason.empty()) summary["reason"] = reason;
+  const auto& episodes = state_->episodes;
+  double max_peak = 0, max_rms = 0;
+  int exceeded = 0;
+  Json first_below = nullptr;
+  for (size_t i = 0; i < episodes.size(); ++i) {
+    max_peak = std::max(max_peak, episodes[i].peak);
+    max_rms = std::max(max_rms, episodes[i].rms);
+    if (episodes[i].peak > episodes[i].uncontrolled_peak) ++exceeded;
+    if (first_below.is_null() && episodes[i].peak < episodes[i].uncontrolled_peak) {
+      first_below = static_cast<int>(i + 1);
+    }
+  }
+  summary["training"] = {{"episodes", state_->episodes_done},
+                         {"env_steps", state_->env_steps},
+                         {"updates", state_->updates},
+                         {"max_train_peak_abs_acceleration", max_peak},
+                         {"max_train_rms_abs_acceleration", max_rms},
+                         {"episodes_exceeding_uncontrolled_peak", exceeded},
+                         {"first_episode_below_uncontrolled_peak", first_below},
+                         {"best_episode", state_->best_episode},
+                         {"best_eval_cost", std::isfinite(state_->best_eval_cost)
+                                                ? Json(state_->best_eval_cost)
+                                                : Json(nullptr)}};
+  if (status == RunStatus::kOk) {
+    load_checkpoint("best");
+    agent_->export_policy(directory_ + "/policy.ts.pt");
+    const EvaluationBlocks blocks{doc_.root["env"], doc_.root["prior"], test_.lqr_baseline,
+                                  doc_.origin};
+    Json test = Json::object();
+    for (const auto& record : test_.records) {
+      RecordEvaluator evaluator(record, blocks);
+      Json metrics =
+          evaluator.evaluate(*agent_, derive_seed(seed_, "test"), directory_ + "/eval/" + record.name);
+      for (const char* baseline : {"uncontrolled", "lqr", "prior"}) {
+        if (!metrics.contains(baseline)) continue;
+        Json ratios;
+        for (const auto& key : ResponseMetrics::names()) {
+          const double base = metrics[baseline][key].get<double>();
+          if (key != "steps" && base != 0.0) ratios[key] = metrics[key].get<double>() / base;
+        }
+        metrics[std::string("ratio_to_") + baseline] = ratios;
+      }
+      test[record.name] = metrics;
+    }
+    summary["test"] = test;
+  }
+  summary["wall_seconds"] = state_->elapsed();
+  return summary;
+}
+
+int Trainer::run(bool resume) {
+  const std::string summary_path = directory_ + "/summary.json";
+  if (!resume && fs::exists(directory_) && !fs::is_empty(directory_)) {
+    throw InputError(fmt::format("--out {}: the directory exists; use --resume to continue that "
+                                 "run, or choose another directory",
+                                 directory_));
+  }
+  bool resumed = false;
+  if (resume && fs::exists(directory_ + "/config.json")) {
+    Json saved = Json::parse(std::ifstream(directory_ + "/config.json"));
+    Json current = resolved_config(doc_);
+    saved.erase("guidedrl");
+    current.erase("guidedrl");
+    if (saved != current) {
+      throw InputError(fmt::format("--resume {}: the config differs from the one this run was "
+                                   "started with ({}/config.json)",
+                                   directory_, directory_));
+    }
+    if (fs::exists(summary_path)) {
+      const Json summary = Json::parse(std::ifstream(summary_path));
+      if (summary.value("status", "") == "ok") {
+        std::printf("%s: already finished (status ok); nothing to do\n", directory_.c_str());
+        return 0;
+      }
+    }
+    resumed = load_checkpoint("last");
+  }
+  if (!resumed) {
+    fs::remove_all(directory_);
+    fs::create_directories(directory_);
+    write_json_atomic(directory_ + "/config.json", resolved_config(doc_));
+  }
+  fs::remove(summary_path);
+  open_logs(resumed);
+
+  auto logger = spdlog::get("run");
+  if (logger) spdlog::drop("run");
+  logger = spdlog::basic_logger_mt("run", directory_ + "/log.txt");
+  logger->flush_on(spdlog::level::info);
+  logger->info("{} {} (seed {}, {} episodes)", resumed ? "resuming" : "starting", directory_,
+               seed_, train_.episodes);
+
+  install_interrupt_handlers();
+  RunStatus status = RunStatus::kOk;
+  std::string reason;
+  Progress progress("train " + directory_, train_.episodes, 30.0);
+  try {
+    for (int episode = state_->episodes_done + 1; episode <= train_.episodes; ++episode) {
+      const long steps_before = state_->env_steps;
+      const double time_before = state_->elapsed();
+      train_episode(episode);
+      const double rate = (state_->env_steps - steps_before) / std::max(1e-9, state_->elapsed() - time_before);
+      const auto& last = state_->episodes.back();
+      progress.update(episode, fmt::format("peak {:.3g} (unc {:.3g})  best eval {:.4g}  {:.0f} steps/s",
+                                           last.peak, last.uncontrolled_peak,
+                                           state_->best_eval_cost, rate));
+      if (episode % train_.checkpoint_every == 0 || episode == train_.episodes) {
+        save_checkpoint("last");
+      }
+      if (interrupt_requested() && episode < train_.episodes) {
+        save_checkpoint("last");
+        status = RunStatus::kInterrupted;
+        reason = fmt::format("signal {} after episode {}; continue with --resume",
+                             interrupt_signal(), episode);
+        break;
+      }
+    }
+  } catch (const DivergenceError& e) {
+    status = RunStatus::kDiverged;
+    reason = e.what();
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    status = RunStatus::kFailed;
+    reason = e.what();
+  }
+  progress.finish();
+
+  const Json summary = test_and_summarise(status, reason);
+  write_json_atomic(summary_path, summary);
+  logger->info("finished: status {}{}", to_string(status), reason.empty() ? "" : " (" + reason + ")");
+  std::printf("%s: status %s%s\n", directory_.c_str(), to_string(status),
+              reason.empty() ? "" : (" - " + reason).c_str());
+  switch (status) {
+    case RunStatus::kOk: return 0;
+    case RunStatus::kDiverged: return 3;
+    case RunStatus::kInterrupted: return 130;
+    case RunStatus::kFailed: return 1;
+  }
+  return 1;
+}
+
+}  // namespace guidedrl

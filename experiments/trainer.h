@@ -1,0 +1,60 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/agent.h"
+#include "core/config.h"
+#include "experiments/csv_log.h"
+#include "experiments/env_setup.h"
+#include "experiments/evaluation.h"
+#include "experiments/run_options.h"
+
+namespace guidedrl {
+
+// How a run ended (summary.json "status").
+enum class RunStatus { kOk, kDiverged, kInterrupted, kFailed };
+const char* to_string(RunStatus status);
+
+// `guidedrl run`: trains an agent on the configured env (paper-method §5), evaluates it every
+// eval.every episodes, keeps the best checkpoint by evaluation cost, then tests the best policy
+// against its baselines. The run directory is described in the README ("Results layout").
+class Trainer {
+ public:
+  // Builds and validates everything from the config (InputError on bad input) without touching
+  // the run directory.
+  Trainer(ConfigDocument doc, std::string run_directory);
+  ~Trainer();
+
+  // Trains (continuing from checkpoints/last when `resume`) and writes summary.json last.
+  // Returns the process exit status: 0 ok, 3 diverged, 130 interrupted.
+  int run(bool resume);
+
+ private:
+  struct EpisodeRecord;
+  struct State;
+
+  void train_episode(int episode);
+  void evaluate_periodically(int episode);
+  void save_checkpoint(const std::string& name) const;
+  bool load_checkpoint(const std::string& name);
+  void open_logs(bool resume);
+  Json test_and_summarise(RunStatus status, const std::string& reason);
+
+  ConfigDocument doc_;
+  std::string directory_;
+  uint64_t seed_ = 0;
+  TrainOptions train_;
+  EvalOptions eval_;
+  TestOptions test_;
+  ControlledEnv env_;
+  ControlledEnv uncontrolled_env_;  // the training records without control, for safety metrics
+  std::vector<std::unique_ptr<RecordEvaluator>> evaluators_;
+  std::unique_ptr<Agent> agent_;
+  std::unique_ptr<State> state_;
+  std::unique_ptr<CsvLog> progress_;
+  std::unique_ptr<CsvLog> monitor_;
+};
+
+}  // namespace guidedrl

@@ -1,0 +1,40 @@
+#pragma once
+
+#include <cstdint>
+
+#include "core/config.h"
+#include "policies/networks/mlp.h"
+#include "policies/networks/squashed_gaussian_actor.h"
+
+namespace guidedrl {
+
+// Settings every off-policy actor-critic here shares (keys of the `agent` block). Each algorithm
+// supplies its own defaults (LAC: the paper's released code; SAC: SAC v2).
+struct OffPolicyOptions {
+  double action_scale = 1.0;  // act() returns tanh(u) · action_scale (the RL part's range)
+  double gamma = 0.99;
+  double tau = 0.005;  // Polyak weight of the target networks
+  int64_t batch_size = 256;
+  int64_t replay_capacity = 1'000'000;
+  bool replay_with_replacement = true;
+  // done = terminated || (truncated && terminal_at_time_limit): whether the last step of an
+  // episode cut by the time limit is stored as terminal (no bootstrap).
+  bool terminal_at_time_limit = false;
+  double lr_actor = 3e-4;  // also the rate of the entropy weight (and of LAC's λ)
+  double lr_critic = 3e-4;
+  // Every learning rate decays linearly to 0 over this many observed env steps (0 = constant).
+  int64_t lr_decay_steps = 0;
+  Initialization init = Initialization::kTorchDefault;
+  SquashedGaussianOptions actor;
+  MlpOptions critic;
+  double entropy_weight = 1.0;  // initial β_H
+  bool learn_entropy_weight = true;
+  double target_entropy = -1.0;  // H̄; the default is -action_dim
+
+  // Reads the shared keys of an agent block, falling back to `defaults` (whose target_entropy
+  // is replaced by -action_dim).
+  static OffPolicyOptions from_config(ConfigReader& block, const OffPolicyOptions& defaults,
+                                      int action_dim);
+};
+
+}  // namespace guidedrl

@@ -1,0 +1,47 @@
+#include "policies/dual_variable.h"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+
+using namespace guidedrl;
+
+TEST_CASE("a positive signal raises log x by the learning rate on Adam's first step") {
+  DualVariable x(0.5, 1e-2);
+  CHECK(x.value() == Approx(0.5));
+  const double loss = x.update(3.0);
+  CHECK(loss == Approx(-std::log(0.5) * 3.0));
+  // Adam's first step moves by lr · m̂ / (sqrt(v̂) + eps) = lr · sign(g).
+  CHECK(x.log_value() == Approx(std::log(0.5) + 1e-2).epsilon(1e-6));
+  DualVariable y(0.5, 1e-2);
+  y.update(-3.0);
+  CHECK(y.log_value() == Approx(std::log(0.5) - 1e-2).epsilon(1e-6));
+}
+
+TEST_CASE("a clipped variable stays in [0, max] while its log moves freely") {
+  DualVariable lambda(1.0, 0.1, 1.0);
+  for (int i = 0; i < 20; ++i) lambda.update(1.0);
+  CHECK(lambda.log_value() > 1.0);
+  CHECK(lambda.value() == 1.0);
+  for (int i = 0; i < 200; ++i) lambda.update(-1.0);
+  CHECK(lambda.value() < 1.0);
+  CHECK(lambda.value() >= 0.0);
+}
+
+TEST_CASE("a saved dual variable continues with the same Adam state") {
+  DualVariable a(2.0, 0.05);
+  a.update(1.0);
+  a.update(-0.5);
+  torch::serialize::OutputArchive out;
+  a.save(out);
+  std::ostringstream stream;
+  out.save_to(stream);
+  std::istringstream in_stream(stream.str());
+  torch::serialize::InputArchive in;
+  in.load_from(in_stream);
+  DualVariable b(7.0, 0.05);
+  b.load(in);
+  CHECK(b.log_value() == a.log_value());
+  a.update(0.25);
+  b.update(0.25);
+  CHECK(b.log_value() == a.log_value());
+}

@@ -1,0 +1,124 @@
+#include <catch2/catch.hpp>
+
+#include "agent_test_support.h"
+#include "algorithms/sac/sac_agent.h"
+#include "core/error.h"
+
+using namespace guidedrl;
+using namespace guidedrl::testing;
+
+namespace {
+
+const AgentSpec kSpec{6, 1, 42};
+const std::string kSmall = R"({"type": "sac", "batch_size": 32, "actor": {"widths": [32, 32]},
+                               "critic": {"widths": [32, 32]}})";
+
+std::unique_ptr<SacAgent> small_sac(const std::string& patch = "{}", AgentSpec spec = kSpec) {
+  auto agent = make_agent_from_json(patched(kSmall, patch), spec);
+  return std::unique_ptr<SacAgent>(dynamic_cast<SacAgent*>(agent.release()));
+}
+
+}  // namespace
+
+TEST_CASE("SAC defaults are SAC v2's, echoed into the config") {
+  auto doc = json_document(R"({"agent": {"type": "sac"}})");
+  ConfigReader block = doc.reader("agent");
+  auto agent = make_agent(block, AgentSpec{12, 1, 0});
+  const Json& a = doc.root["agent"];
+  CHECK(a["gamma"] == 0.99);
+  CHECK(a["lr_actor"] == 3e-4);
+  CHECK(a["lr_critic"] == 3e-4);
+  CHECK(a["batch_size"] == 256);
+  CHECK(a["tau"] == 0.005);
+  CHECK(a["entropy_weight"] == 1.0);
+  CHECK(a["learn_entropy_weight"] == true);
+  CHECK(a["target_entropy"] == -1.0);
+  CHECK(a["lr_decay_steps"] == 0);
+  CHECK(a["terminal_at_time_limit"] == false);
+  CHECK(a["actor"]["widths"] == Json::parse("[256, 256]"));
+  CHECK(a["actor"]["activation"] == "relu");
+  CHECK(a["actor"]["log_std_min"] == -20.0);
+  CHECK(a["actor"]["log_std_max"] == 2.0);
+  CHECK(a["critic"]["activation"] == "relu");
+  // LAC's own keys are not SAC's.
+  CHECK_THROWS_AS(make_agent_from_json(R"({"type": "sac", "alpha3": 1})", kSpec), InputError);
+}
+
+TEST_CASE("the SAC target on stub critics is 1.35, and the reward when d = 1") {
+  const torch::Tensor one = torch::ones({1}), two = torch::full({1}, 2.0);
+  const torch::Tensor log_prob = torch::full({1}, -1.0), zero = torch::zeros({1});
+  const torch::Tensor y = soft_q_target(zero, zero, one, two, log_prob, 0.5, 0.9);
+  CHECK(y.item<double>() == Approx(1.35).epsilon(1e-7));
+  const torch::Tensor reward = torch::tensor({-0.7f});
+  CHECK(
+      torch::equal(soft_q_target(reward, torch::ones({1}), one, two, log_prob, 0.5, 0.9), reward));
+}
+
+TEST_CASE("one SAC update moves every actor and critic parameter and the target by tau") {
+  auto agent = small_sac();
+  observe_random_transitions(*agent, kSpec, 100, 1);
+  const auto actor = snapshot(*agent->actor()), critic = snapshot(*agent->critic());
+  agent->update();
+  CHECK(changed_tensors(actor, *agent->actor()) == actor.size());
+  CHECK(changed_tensors(critic, *agent->critic()) == critic.size());
+  const auto target = agent->target_critic()->parameters();
+  const auto now = agent->critic()->parameters();
+  for (size_t i = 0; i < target.size(); ++i) {
+    CHECK(torch::allclose(target[i], 0.995 * critic[i] + 0.005 * now[i], 0.0, 1e-7));
+  }
+}
+
+TEST_CASE("each SAC optimiser changes only its own parameters") {
+  SECTION("critic learning rate 0") {
+    auto agent = small_sac(R"({"lr_critic": 0})");
+    observe_random_transitions(*agent, kSpec, 100, 2);
+    const auto actor = snapshot(*agent->actor()), critic = snapshot(*agent->critic());
+    agent->update();
+    CHECK(changed_tensors(critic, *agent->critic()) == 0);
+    CHECK(changed_tensors(actor, *agent->actor()) == actor.size());
+  }
+  SECTION("actor learning rate 0") {
+    auto agent = small_sac(R"({"lr_actor": 0})");
+    observe_random_transitions(*agent, kSpec, 100, 2);
+    const auto actor = snapshot(*agent->actor()), critic = snapshot(*agent->critic());
+    const auto stats = agent->update();
+    CHECK(changed_tensors(actor, *agent->actor()) == 0);
+    CHECK(changed_tensors(critic, *agent->critic()) == critic.size());
+    CHECK(stats.at("entropy_weight") == Approx(1.0).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("β_H rises when the SAC policy's entropy is below the target, falls above it") {
+  auto low = small_sac(R"({"target_entropy": 5})");
+  observe_random_transitions(*low, kSpec, 100, 4);
+  const auto low_stats = low->update();
+  CHECK(low_stats.at("entropy") < 5.0);
+  CHECK(low_stats.at("entropy_weight") > 1.0);
+  auto high = small_sac(R"({"target_entropy": -50})");
+  observe_random_transitions(*high, kSpec, 100, 4);
+  CHECK(high->update().at("entropy_weight") < 1.0);
+}
+
+TEST_CASE("a fixed seed gives bit-identical SAC updates, another seed others") {
+  auto a = small_sac(), b = small_sac(), c = small_sac("{}", AgentSpec{6, 1, 43});
+  for (auto* agent : {a.get(), b.get(), c.get()}) observe_random_transitions(*agent, kSpec, 200, 5);
+  for (int i = 0; i < 5; ++i) {
+    const auto sa = a->update(), sb = b->update(), sc = c->update();
+    CHECK(sa == sb);
+    CHECK(sa.at("critic_loss") != sc.at("critic_loss"));
+  }
+}
+
+TEST_CASE("SAC bootstraps on truncation by default") {
+  auto agent = small_sac();
+  std::vector<float> obs(6, 0.5f), next(6, 0.0f);
+  const float action = 0.25f;
+  agent->observe({obs.data(), &action, -1.0, 1.0, next.data(), false, true, true});
+  agent->observe({obs.data(), &action, -1.0, 1.0, next.data(), true, false, true});
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(1);
+  const ReplayBatch& b = agent->replay().sample(gen, true);
+  for (int k = 0; k < 32; ++k) {
+    const int64_t row = agent->replay().indices()[k].item<int64_t>();
+    CHECK(b.done[k].item<float>() == (row == 1 ? 1.0f : 0.0f));  // only the terminated one
+  }
+}
