@@ -1,5 +1,6 @@
 #include "experiments/trainer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -178,7 +179,11 @@ void Trainer::train_episode(int episode) {
   std::vector<float> action(env.action_dim());
 
   // Uncontrolled response to the same record: the line that training must stay below.
-  const EpisodeResult uncontrolled = run_episode(*uncontrolled_env_.env, seed, zero_action());
+  const bool keep_series = episode == 1 || episode % eval_.every == 0;
+  Timeseries uncontrolled_series, series;
+  const EpisodeResult uncontrolled = run_episode(*uncontrolled_env_.env, seed, zero_action(),
+                                                 keep_series ? &uncontrolled_series : nullptr);
+  if (keep_series) series.names = env.signal_names();
 
   // Transitions held back until the episode ends (train.store = "episode_end").
   struct Held {
@@ -201,7 +206,14 @@ void Trainer::train_episode(int episode) {
     if (train_.inject_nan_at_step && state_->env_steps == *train_.inject_nan_at_step) {
       cost = std::numeric_limits<double>::quiet_NaN();
     }
+    if (!std::isfinite(cost) || !std::all_of(step.observation.begin(), step.observation.end(),
+                                             [](float v) { return std::isfinite(v); })) {
+      throw DivergenceError(fmt::format("episode {}, step {} (env step {}): the plant gave a "
+                                        "non-finite cost or observation (cost = {})",
+                                        episode, k + 1, state_->env_steps, cost));
+    }
     response.add(step.info.signals);
+    if (keep_series) series.rows.push_back(step.info.signals);
     total_cost += step.info.cost;
     const Transition transition{observation.data(), action.data(),         -cost, cost,
                                 step.observation.data(), step.terminated, step.truncated};
@@ -235,6 +247,7 @@ void Trainer::train_episode(int episode) {
                                h.next_observation.data(), h.terminated, h.truncated});
   }
   state_->updates += updates;
+  if (keep_series) write_training_series(episode, series, uncontrolled_series);
 
   const ResponseMetrics m = response.finish();
   const double uncontrolled_peak = uncontrolled.response.peak_abs_acceleration;
@@ -276,6 +289,25 @@ void Trainer::train_episode(int episode) {
   spdlog::get("run")->info("episode {}: peak abs acc {:.4g} (uncontrolled {:.4g}), cost {:.4g}{}",
                            episode, m.peak_abs_acceleration, uncontrolled_peak, total_cost,
                            eval_cost ? fmt::format(", eval cost {:.4g}", *eval_cost) : "");
+}
+
+void Trainer::write_training_series(int episode, const Timeseries& series,
+                                    const Timeseries& uncontrolled) const {
+  // The uncontrolled response on the same record, beside the training response, for the
+  // paper's training-safety figure.
+  const std::vector<std::string> columns = {"time", "x", "abs_acc", "force", "force_rl"};
+  std::string csv = "time,x,abs_acc,force,force_rl,uncontrolled_x,uncontrolled_abs_acc\n";
+  const auto index = [&](const std::string& name) {
+    return std::find(series.names.begin(), series.names.end(), name) - series.names.begin();
+  };
+  for (size_t k = 0; k < series.rows.size(); ++k) {
+    const auto& row = series.rows[k];
+    const auto& free = uncontrolled.rows.at(k);
+    for (const auto& c : columns) csv += fmt::format("{:.10g},", row[index(c)]);
+    csv += fmt::format("{:.10g},{:.10g}\n", free[index("x")], free[index("abs_acc")]);
+  }
+  fs::create_directories(directory_ + "/train_timeseries");
+  write_file_atomic(fmt::format("{}/train_timeseries/episode_{:04d}.csv", directory_, episode), csv);
 }
 
 Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {

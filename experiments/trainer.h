@@ -36,7 +36,8 @@ class Trainer {
   struct State;
 
   void train_episode(int episode);
-  void evaluate_periodically(int episode);
+  void write_training_series(int episode, const Timeseries& series,
+                             const Timeseries& uncontrolled) const;
   void save_checkpoint(const std::string& name) const;
   bool load_checkpoint(const std::string& name);
   void open_logs(bool resume);

@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "envs/ground_motion/builtin_records.h"
 #include "envs/ground_motion/ground_motion.h"
+#include "envs/ground_motion/kanai_tajimi.h"
 #include "test_support.h"
 
 using namespace guidedrl;

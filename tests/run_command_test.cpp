@@ -1,0 +1,157 @@
+// `guidedrl run` end to end on tiny networks and short episodes: the run directory, faults
+// (NaN, SIGTERM) and --resume.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <sstream>
+
+#include "test_support.h"
+
+using namespace guidedrl;
+using namespace guidedrl::testing;
+
+namespace {
+
+Json tiny_config(int episodes) {
+  return {{"seed", 3},
+          {"env",
+           {{"type", "duffing"},
+            {"steps", 100},
+            {"ground_motion",
+             {{"type", "record"}, {"path", "builtin:paper_like_train"}, {"interpolation", "hold"}}}}},
+          {"prior",
+           {{"type", "lqr"},
+            {"alpha", 0.5},
+            {"assumed_model", {{"mass", 1.6}, {"damping", -0.5}, {"stiffness", 181.0}}}}},
+          {"agent",
+           {{"type", "lac"},
+            {"batch_size", 16},
+            {"actor", {{"widths", {16, 16}}}},
+            {"critic", {{"widths", {16, 16}}}}}},
+          {"train", {{"episodes", episodes}, {"learning_starts", 50}, {"checkpoint_every", 2}}},
+          {"eval", {{"every", 2}}},
+          {"test",
+           {{"records",
+             {{{"name", "test"},
+               {"type", "record"},
+               {"path", "builtin:paper_like_test"},
+               {"interpolation", "hold"}}}}}}};
+}
+
+std::vector<std::string> header_of(const std::string& csv_path, int skip = 0) {
+  std::istringstream in(read_text(csv_path));
+  std::string line;
+  for (int i = 0; i <= skip; ++i) std::getline(in, line);
+  std::vector<std::string> columns;
+  std::istringstream cells(line);
+  std::string cell;
+  while (std::getline(cells, cell, ',')) columns.push_back(cell);
+  return columns;
+}
+
+// Summary without wall-clock fields: what must be identical between equivalent runs.
+Json deterministic_part(Json summary) {
+  summary.erase("wall_seconds");
+  return summary;
+}
+
+}  // namespace
+
+TEST_CASE("a run directory holds every file and column, summary.json written last") {
+  TempDir dir;
+  write_text(dir.file("config.json"), tiny_config(4).dump());
+  const CommandResult r = run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const std::string run = dir.file("run");
+  for (const char* file :
+       {"config.json", "progress.csv", "monitor.csv", "log.txt", "summary.json", "policy.ts.pt",
+        "checkpoints/best/trainer.json", "checkpoints/last/trainer.json", "eval/test/metrics.json",
+        "eval/test/timeseries.csv", "eval/test/timeseries_uncontrolled.csv",
+        "eval/test/timeseries_prior.csv", "eval/test/timeseries_lqr.csv"}) {
+    CHECK(std::filesystem::exists(run + "/" + file));
+  }
+  const auto columns = header_of(run + "/progress.csv");
+  for (const char* column :
+       {"episode", "env_steps", "return", "cost", "train_peak_abs_acceleration",
+        "train_rms_abs_acceleration", "peak_displacement", "peak_force",
+        "uncontrolled_peak_abs_acceleration", "exceeded_uncontrolled", "critic_loss", "actor_loss",
+        "lambda", "entropy_weight", "entropy", "eval_cost", "wall_seconds"}) {
+    CHECK(std::find(columns.begin(), columns.end(), column) != columns.end());
+  }
+  CHECK(line_count(read_text(run + "/progress.csv")) == 5);
+  CHECK(header_of(run + "/monitor.csv", 1) == std::vector<std::string>{"r", "l", "t"});
+  CHECK(read_text(run + "/monitor.csv").rfind("#{\"t_start\"", 0) == 0);
+
+  const Json summary = read_json(run + "/summary.json");
+  CHECK(summary["status"] == "ok");
+  CHECK(summary["training"]["episodes"] == 4);
+  CHECK(summary["training"]["max_train_peak_abs_acceleration"].get<double>() > 0);
+  const Json& test = summary["test"]["test"];
+  for (const char* baseline : {"uncontrolled", "prior", "lqr"}) {
+    CHECK(test[baseline]["peak_abs_acceleration"].get<double>() > 0);
+  }
+  CHECK(test["ratio_to_uncontrolled"]["rms_abs_acceleration"].get<double>() ==
+        Approx(test["rms_abs_acceleration"].get<double>() /
+               test["uncontrolled"]["rms_abs_acceleration"].get<double>()));
+  const Json metrics = read_json(run + "/eval/test/metrics.json");
+  CHECK(metrics["uncontrolled"]["steps"] == 100);
+  const Json resolved = read_json(run + "/config.json");
+  CHECK(resolved["guidedrl"]["libraries"]["libtorch"].is_string());
+  CHECK(resolved["agent"].contains("gamma"));  // defaults echoed
+
+  // An existing run directory is not overwritten without --resume.
+  const CommandResult again =
+      run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
+  CHECK(again.status == 2);
+  CHECK(again.err.find("--resume") != std::string::npos);
+}
+
+TEST_CASE("an injected NaN stops the run as diverged, saying where") {
+  TempDir dir;
+  Json config = tiny_config(4);
+  config["train"]["inject_nan_at_step"] = 180;
+  write_text(dir.file("config.json"), config.dump());
+  const CommandResult r = run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
+  CHECK(r.status == 3);
+  const Json summary = read_json(dir.file("run/summary.json"));
+  CHECK(summary["status"] == "diverged");
+  CHECK(summary["reason"].get<std::string>().find("episode 2") != std::string::npos);
+  CHECK(summary["training"]["episodes"] == 1);
+}
+
+TEST_CASE("SIGTERM saves and reports interrupted; --resume ends where an uninterrupted run does") {
+  TempDir dir;
+  write_text(dir.file("config.json"), tiny_config(8).dump());
+  const std::string config = dir.file("config.json");
+
+  const CommandResult straight = run_guidedrl("run " + config + " --out " + dir.file("straight"));
+  REQUIRE(straight.status == 0);
+
+  // Start, wait for the second episode's row, check there is no summary yet, then SIGTERM.
+  const std::string run = dir.file("interrupted");
+  const std::string script =
+      std::string(GUIDEDRL_BINARY) + " run " + config + " --out " + run + " >/dev/null 2>&1 & pid=$!; " +
+      "while [ \"$(wc -l < " + run + "/progress.csv 2>/dev/null || echo 0)\" -lt 3 ]; do sleep 0.02; done; " +
+      "if [ -e " + run + "/summary.json ]; then echo early; fi; " +
+      "kill -TERM $pid; wait $pid; echo $?";
+  FILE* pipe = ::popen(script.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  char buffer[256] = {0};
+  std::string output;
+  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
+  ::pclose(pipe);
+  CHECK(output.find("early") == std::string::npos);
+  CHECK(output == "130\n");
+  const Json interrupted = read_json(run + "/summary.json");
+  CHECK(interrupted["status"] == "interrupted");
+  REQUIRE(interrupted["training"]["episodes"].get<int>() < 8);
+  CHECK(std::filesystem::exists(run + "/checkpoints/last/trainer.json"));
+
+  const CommandResult resumed = run_guidedrl("run " + config + " --out " + run + " --resume");
+  INFO(resumed.err);
+  REQUIRE(resumed.status == 0);
+  CHECK(deterministic_part(read_json(run + "/summary.json")) ==
+        deterministic_part(read_json(dir.file("straight/summary.json"))));
+  CHECK(line_count(read_text(run + "/progress.csv")) == 9);
+}
