@@ -26,7 +26,7 @@ struct Transition {
   const float* next_observation = nullptr;
   bool terminated = false;  // stored as "done": no bootstrap from next_observation
   bool truncated = false;
-  bool own_action = true;   // false when a supervisor replaced the agent's action
+  bool own_action = true;  // false when a supervisor replaced the agent's action
 };
 
 // Named scalars reported by one update (losses, multipliers, entropy, ...).

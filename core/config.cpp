@@ -1,11 +1,11 @@
 #include "core/config.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
-
-#include <fmt/format.h>
 
 #include "core/error.h"
 
@@ -80,9 +80,10 @@ std::string expand_environment(const std::string& text, const std::string& where
     const std::string name = text.substr(start + 2, end - start - 2);
     const char* value = std::getenv(name.c_str());
     if (value == nullptr || *value == '\0') {
-      throw InputError(fmt::format("{}: \"{}\" uses ${{{}}}, which is not set; set the environment "
-                                   "variable {} (e.g. export {}=/path/to/dir)",
-                                   where, text, name, name, name));
+      throw InputError(
+          fmt::format("{}: \"{}\" uses ${{{}}}, which is not set; set the environment "
+                      "variable {} (e.g. export {}=/path/to/dir)",
+                      where, text, name, name, name));
     }
     out += value;
     i = end + 1;
@@ -146,9 +147,9 @@ long long ConfigReader::integer(const std::string& key, std::optional<long long>
     (*object_)[key] = *fallback;
     return *fallback;
   }
-  const bool integral = value->is_number_integer() ||
-                        (value->is_number_float() && std::floor(value->get<double>()) ==
-                                                         value->get<double>());
+  const bool integral =
+      value->is_number_integer() ||
+      (value->is_number_float() && std::floor(value->get<double>()) == value->get<double>());
   if (!integral) fail(key, "expected " + expected);
   const double v = value->get<double>();
   if (!range.contains(v)) fail(key, "expected " + expected);
@@ -171,8 +172,7 @@ std::string ConfigReader::string(const std::string& key, std::optional<std::stri
                                  const std::vector<std::string>& allowed) {
   read_.insert(key);
   const Json* value = find(key);
-  const std::string expected =
-      allowed.empty() ? "a string" : "one of " + join(allowed);
+  const std::string expected = allowed.empty() ? "a string" : "one of " + join(allowed);
   if (value == nullptr) {
     if (!fallback) fail(key, "missing; expected " + expected);
     (*object_)[key] = *fallback;
@@ -221,7 +221,8 @@ std::vector<std::vector<double>> ConfigReader::matrix(const std::string& key) {
     if (!row.is_array() || row.empty()) fail(key, "expected " + expected);
     std::vector<double> r;
     for (const auto& item : row) {
-      if (!item.is_number() || !std::isfinite(item.get<double>())) fail(key, "expected " + expected);
+      if (!item.is_number() || !std::isfinite(item.get<double>()))
+        fail(key, "expected " + expected);
       r.push_back(item.get<double>());
     }
     if (!rows.empty() && r.size() != rows.front().size()) {
@@ -306,8 +307,8 @@ ConfigDocument load_config(const std::string& file) {
 void apply_override(Json& root, const std::string& assignment, const std::string& flag) {
   const size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
-    throw InputError(fmt::format("{} {}: expected path.to.key=VALUE (VALUE as JSON)", flag,
-                                 assignment));
+    throw InputError(
+        fmt::format("{} {}: expected path.to.key=VALUE (VALUE as JSON)", flag, assignment));
   }
   const std::string path = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);

@@ -34,9 +34,9 @@ StagedDirectory::StagedDirectory(std::string final_path) : final_(std::move(fina
   std::error_code error;
   fs::create_directories(parent, error);
   if (error) throw InputError(final_ + ": cannot create parent directory: " + error.message());
-  staging_ = (parent / ("." + target.filename().string() + ".partial." +
-                        std::to_string(::getpid())))
-                 .string();
+  staging_ =
+      (parent / ("." + target.filename().string() + ".partial." + std::to_string(::getpid())))
+          .string();
   fs::remove_all(staging_, error);
   fs::create_directory(staging_, error);
   if (error) throw InputError(final_ + ": cannot create output directory: " + error.message());

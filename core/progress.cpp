@@ -1,8 +1,7 @@
 #include "core/progress.h"
 
-#include <unistd.h>
-
 #include <fmt/format.h>
+#include <unistd.h>
 
 namespace guidedrl {
 

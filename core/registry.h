@@ -53,7 +53,7 @@ class Registry {
 
 // Registers `factory` under `name` in `RegistryType` at program start. Use once per component,
 // in its .cpp file: GUIDEDRL_REGISTER(AgentRegistry, "lac", &LacAgent::create);
-#define GUIDEDRL_REGISTER(RegistryType, name, factory)                                    \
+#define GUIDEDRL_REGISTER(RegistryType, name, factory)                                 \
   static const bool GUIDEDRL_CONCAT(guidedrl_registered_, __LINE__) [[maybe_unused]] = \
       ::guidedrl::RegistryType::instance().add(name, factory)
 

@@ -1,12 +1,11 @@
 #include "core/replay_buffer.h"
 
 #include <ATen/CPUGeneratorImpl.h>
+#include <fmt/format.h>
 
 #include <cstring>
 #include <mutex>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 #include "core/error.h"
 
@@ -65,9 +64,10 @@ void ReplayBuffer::add(const float* observation, const float* action, double rew
 
 const ReplayBatch& ReplayBuffer::sample(torch::Generator& generator, bool with_replacement) {
   if (size_ == 0 || (!with_replacement && size_ < batch_size_)) {
-    throw std::logic_error(fmt::format("ReplayBuffer: cannot draw {} transitions {} replacement "
-                                       "from {} stored",
-                                       batch_size_, with_replacement ? "with" : "without", size_));
+    throw std::logic_error(
+        fmt::format("ReplayBuffer: cannot draw {} transitions {} replacement "
+                    "from {} stored",
+                    batch_size_, with_replacement ? "with" : "without", size_));
   }
   auto* engine = at::check_generator<at::CPUGeneratorImpl>(generator);
   std::lock_guard<std::mutex> lock(generator.mutex());
@@ -110,8 +110,7 @@ void ReplayBuffer::load(torch::serialize::InputArchive& archive, const std::stri
   archive.read("shape", shape);
   archive.read("cursor", cursor);
   const auto s = shape.accessor<int64_t, 1>();
-  if (s[0] != capacity_ || s[1] != observation_dim_ || s[2] != action_dim_ ||
-      s[3] != batch_size_) {
+  if (s[0] != capacity_ || s[1] != observation_dim_ || s[2] != action_dim_ || s[3] != batch_size_) {
     throw InputError(fmt::format(
         "{}: replay buffer of capacity {}, observation_dim {}, action_dim {}, batch {}; this "
         "agent has {}, {}, {}, {} (load into an agent built from the same config)",

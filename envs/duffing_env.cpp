@@ -1,8 +1,8 @@
 #include "envs/duffing_env.h"
 
-#include <cmath>
-
 #include <fmt/format.h>
+
+#include <cmath>
 
 #include "core/seeding.h"
 
@@ -13,7 +13,7 @@ namespace {
 enum Signal { kTime, kX, kV, kAbsAcc, kGroundAcc, kForce, kForceRl, kForcePrior, kSignalCount };
 
 const std::vector<std::string>& duffing_signal_names() {
-  static const std::vector<std::string> names = {"time",  "x",        "v",          "abs_acc",
+  static const std::vector<std::string> names = {"time",       "x",     "v",        "abs_acc",
                                                  "ground_acc", "force", "force_rl", "force_prior"};
   return names;
 }
@@ -64,15 +64,13 @@ DuffingEnv::DuffingEnv(const DuffingEnvOptions& options,
   reset_signals_.resize(kSignalCount);
 }
 
-const std::vector<std::string>& DuffingEnv::signal_names() const {
-  return duffing_signal_names();
-}
+const std::vector<std::string>& DuffingEnv::signal_names() const { return duffing_signal_names(); }
 
 const std::vector<float>& DuffingEnv::reset(std::optional<uint64_t> seed) {
   const uint64_t episode_seed = seed ? *seed : next_seed_;
   next_seed_ = mix_seed(episode_seed);
-  track_ = GroundAccelerationTrack(ground_motion_->draw(episode_seed),
-                                   ground_motion_->interpolation());
+  track_ =
+      GroundAccelerationTrack(ground_motion_->draw(episode_seed), ground_motion_->interpolation());
   state_ = {0.0, 0.0};
   step_index_ = 0;
   dopri_.reset();
@@ -96,7 +94,7 @@ const std::vector<float>& DuffingEnv::reset(std::optional<uint64_t> seed) {
 }
 
 void DuffingEnv::integrate(double u, double t0, double t1) {
-  const DuffingParameters& plant = options_.plant;
+  const DuffingParameters plant = options_.plant;  // a local copy cannot alias state_
   track_.for_each_piece(t0, t1, [&](double ta, double tb, double ag0, double slope) {
     const auto rhs = [&](double t, const OdeState<2>& y, OdeState<2>& dy) {
       plant.derivative(y, u, ag0 + slope * (t - ta), dy);
@@ -124,7 +122,8 @@ const Step& DuffingEnv::step(const float* action) {
   const double prior_next = controller_.prior_force(state_.data());
   prior_now_ = prior_next;
   const auto& w = options_.cost_weights;
-  const double cost = w[0] * std::abs(x) + w[1] * std::abs(abs_acc) + w[2] * std::abs(control.total);
+  const double cost =
+      w[0] * std::abs(x) + w[1] * std::abs(abs_acc) + w[2] * std::abs(control.total);
 
   auto& s = step_.info.signals;
   s[kTime] = t1, s[kX] = x, s[kV] = v, s[kAbsAcc] = abs_acc, s[kGroundAcc] = ground;
@@ -135,10 +134,10 @@ const Step& DuffingEnv::step(const float* action) {
   step_.terminated = false;
   if (!std::isfinite(x) || !std::isfinite(v) || std::abs(x) > options_.divergence_bound) {
     step_.terminated = true;
-    step_.info.termination_reason =
-        fmt::format("divergence: |x| = {:.6g} m exceeds env.divergence_bound = {} at t = {} s "
-                    "(step {})",
-                    std::abs(x), options_.divergence_bound, t1, step_index_);
+    step_.info.termination_reason = fmt::format(
+        "divergence: |x| = {:.6g} m exceeds env.divergence_bound = {} at t = {} s "
+        "(step {})",
+        std::abs(x), options_.divergence_bound, t1, step_index_);
   }
 
   const double current[4] = {abs_acc, ground, control.rl, prior_next};

@@ -16,8 +16,9 @@ struct DuffingParameters {
     return damping * v + stiffness * x + cubic_stiffness * x * x * x;
   }
   // Absolute acceleration x'' + ag = (u - c x' - k x - k3 x^3) / m: what occupants feel.
+  // (Multiplying by 1/m lets the compiler hoist the division out of the integrator's loop.)
   double absolute_acceleration(double x, double v, double u) const {
-    return (u - internal_force(x, v)) / mass;
+    return (u - internal_force(x, v)) * (1.0 / mass);
   }
   // Right-hand side for the state [x, x'] under force u and ground acceleration ag.
   void derivative(const OdeState<2>& y, double u, double ag, OdeState<2>& dy) const {

@@ -92,7 +92,8 @@ class DormandPrince {
       for (size_t i = 0; i < N; ++i) {
         const double e =
             h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
-        const double scale = options_.atol + options_.rtol * std::max(std::abs(y[i]), std::abs(y_new[i]));
+        const double scale =
+            options_.atol + options_.rtol * std::max(std::abs(y[i]), std::abs(y_new[i]));
         error += (e / scale) * (e / scale);
       }
       error = std::sqrt(error / N);

@@ -11,7 +11,8 @@ namespace guidedrl {
 class CsvLog {
  public:
   // Opens `path` fresh with `preamble` lines (e.g. a comment) and the header.
-  CsvLog(std::string path, std::vector<std::string> columns, std::vector<std::string> preamble = {});
+  CsvLog(std::string path, std::vector<std::string> columns,
+         std::vector<std::string> preamble = {});
   // Reopens an existing log keeping its preamble, header and the first `keep_rows` rows.
   static CsvLog resume(std::string path, std::vector<std::string> columns, size_t preamble_lines,
                        size_t keep_rows);

@@ -1,8 +1,8 @@
 #include "experiments/episode.h"
 
-#include <algorithm>
-
 #include <fmt/format.h>
+
+#include <algorithm>
 
 namespace guidedrl {
 

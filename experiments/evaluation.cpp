@@ -8,8 +8,8 @@ namespace guidedrl {
 
 namespace {
 
-const std::vector<std::string> kColumns = {"time",  "x",        "v",          "abs_acc", "ground_acc",
-                                           "force", "force_rl", "force_prior"};
+const std::vector<std::string> kColumns = {"time",       "x",     "v",        "abs_acc",
+                                           "ground_acc", "force", "force_rl", "force_prior"};
 
 Json env_for(const EvalRecord& record, const Json& env) {
   Json out = env;
@@ -41,7 +41,8 @@ RecordEvaluator::RecordEvaluator(const EvalRecord& record, const EvaluationBlock
   if (blocks.prior.value("type", "zero") != "zero") {
     prior_env_ = build_controlled_env(env, blocks.prior, blocks.origin);
   }
-  if (blocks.lqr_baseline) lqr_env_ = build_controlled_env(env, *blocks.lqr_baseline, blocks.origin);
+  if (blocks.lqr_baseline)
+    lqr_env_ = build_controlled_env(env, *blocks.lqr_baseline, blocks.origin);
 }
 
 double RecordEvaluator::cost(Agent& agent, uint64_t seed) {

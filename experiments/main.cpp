@@ -1,10 +1,9 @@
 // guidedrl: the command line. Subcommands register themselves (experiments/cli/*.cpp).
+#include <ATen/Parallel.h>
 #include <malloc.h>
 
 #include <cstdio>
 #include <map>
-
-#include <ATen/Parallel.h>
 
 #include "core/error.h"
 #include "experiments/cli/command.h"

@@ -20,10 +20,15 @@ int index_of(const std::vector<std::string>& names, const std::string& name) {
 }  // namespace
 
 const std::vector<std::string>& ResponseMetrics::names() {
-  static const std::vector<std::string> keys = {
-      "peak_displacement",     "rms_displacement",     "peak_velocity", "rms_velocity",
-      "peak_abs_acceleration", "rms_abs_acceleration", "peak_force",    "rms_force",
-      "steps"};
+  static const std::vector<std::string> keys = {"peak_displacement",
+                                                "rms_displacement",
+                                                "peak_velocity",
+                                                "rms_velocity",
+                                                "peak_abs_acceleration",
+                                                "rms_abs_acceleration",
+                                                "peak_force",
+                                                "rms_force",
+                                                "steps"};
   return keys;
 }
 

@@ -1,9 +1,13 @@
 #include "experiments/run_metadata.h"
 
-#include <Eigen/Core>
 #include <fmt/format.h>
 #include <spdlog/version.h>
 #include <torch/version.h>
+
+#include <Eigen/Core>
+#include <filesystem>
+
+#include "core/error.h"
 
 namespace guidedrl {
 
@@ -15,9 +19,8 @@ namespace guidedrl {
 #endif
 
 void accept_run_sections(ConfigReader& top) {
-  for (const char* section :
-       {"seed", "env", "prior", "agent", "train", "eval", "test", "sweep", "safety", "name",
-        "description"}) {
+  for (const char* section : {"seed", "env", "prior", "agent", "train", "eval", "test", "sweep",
+                              "safety", "name", "description"}) {
     top.accept(section);
   }
 }
@@ -28,15 +31,30 @@ Json resolved_config(const ConfigDocument& doc) {
       {"version", GUIDEDRL_VERSION},
       {"git_revision", GUIDEDRL_GIT_REVISION},
       {"config_file", doc.origin->file},
+      {"config_directory", std::filesystem::absolute(doc.origin->directory).lexically_normal()},
       {"libraries",
        {{"libtorch", TORCH_VERSION},
-        {"eigen", fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION,
-                              EIGEN_MINOR_VERSION)},
+        {"eigen",
+         fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION)},
         {"nlohmann_json", fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR,
                                       NLOHMANN_JSON_VERSION_MINOR, NLOHMANN_JSON_VERSION_PATCH)},
         {"spdlog", fmt::format("{}.{}.{}", SPDLOG_VER_MAJOR, SPDLOG_VER_MINOR, SPDLOG_VER_PATCH)},
         {"fmt", FMT_VERSION}}}};
   return resolved;
+}
+
+ConfigDocument load_run_config(const std::string& run_directory) {
+  const std::string file = run_directory + "/config.json";
+  if (!std::filesystem::exists(file)) {
+    throw InputError(run_directory + ": not a run directory (no config.json)");
+  }
+  ConfigDocument doc = load_config(file);
+  const Json meta = doc.root.value("guidedrl", Json::object());
+  doc.root.erase("guidedrl");
+  auto origin = std::make_shared<ConfigOrigin>(*doc.origin);
+  origin->directory = meta.value("config_directory", origin->directory);
+  doc.origin = origin;
+  return doc;
 }
 
 }  // namespace guidedrl

@@ -12,4 +12,7 @@ void accept_run_sections(ConfigReader& top);
 // library versions, so a results directory says what produced it.
 Json resolved_config(const ConfigDocument& doc);
 
+// Loads RUN_DIR/config.json so that its relative paths resolve as in the original config file.
+ConfigDocument load_run_config(const std::string& run_directory);
+
 }  // namespace guidedrl

@@ -1,8 +1,8 @@
 #include "experiments/run_options.h"
 
-#include <filesystem>
-
 #include <fmt/format.h>
+
+#include <filesystem>
 
 #include "core/error.h"
 
@@ -24,8 +24,8 @@ TrainOptions TrainOptions::from_config(ConfigReader& block) {
   TrainOptions o;
   o.episodes = static_cast<int>(block.integer("episodes", o.episodes, Range::at_least(1)));
   o.learning_starts = block.integer("learning_starts", o.learning_starts, Range::non_negative());
-  o.updates_per_step =
-      static_cast<int>(block.integer("updates_per_step", o.updates_per_step, Range::non_negative()));
+  o.updates_per_step = static_cast<int>(
+      block.integer("updates_per_step", o.updates_per_step, Range::non_negative()));
   o.store = block.string("store", o.store, {"step", "episode_end"});
   o.checkpoint_every =
       static_cast<int>(block.integer("checkpoint_every", o.checkpoint_every, Range::at_least(1)));
@@ -41,8 +41,9 @@ TrainOptions TrainOptions::from_config(ConfigReader& block) {
 std::vector<EvalRecord> read_eval_records(ConfigReader& block, const std::string& key) {
   Json& list = block.raw(key);
   if (!list.is_array() || list.empty()) {
-    block.fail(key, "expected a non-empty list of ground-motion blocks, e.g. "
-                    "[{\"type\": \"record\", \"path\": \"test.csv\"}]");
+    block.fail(key,
+               "expected a non-empty list of ground-motion blocks, e.g. "
+               "[{\"type\": \"record\", \"path\": \"test.csv\"}]");
   }
   std::vector<EvalRecord> records;
   for (size_t i = 0; i < list.size(); ++i) {
@@ -63,7 +64,8 @@ std::vector<EvalRecord> read_eval_records(ConfigReader& block, const std::string
     record.ground_motion = entry;
     for (const auto& other : records) {
       if (other.name == record.name) {
-        block.fail(key, fmt::format("two records are named \"{}\"; give one a \"name\"", record.name));
+        block.fail(key,
+                   fmt::format("two records are named \"{}\"; give one a \"name\"", record.name));
       }
     }
     records.push_back(std::move(record));

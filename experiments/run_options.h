@@ -10,20 +10,20 @@ namespace guidedrl {
 
 // A record to evaluate on: a ground-motion block plus an optional name and episode length.
 struct EvalRecord {
-  std::string name;            // directory name under eval/ (default: the record's own name)
-  Json ground_motion;          // an env.ground_motion block
-  std::optional<int> steps;    // episode length on this record (default: env.steps)
+  std::string name;          // directory name under eval/ (default: the record's own name)
+  Json ground_motion;        // an env.ground_motion block
+  std::optional<int> steps;  // episode length on this record (default: env.steps)
 };
 
 // `train.*`: the training protocol (paper-method §5).
 struct TrainOptions {
   int episodes = 100;
-  long learning_starts = 1000;   // updates begin once more transitions than this are stored
+  long learning_starts = 1000;  // updates begin once more transitions than this are stored
   int updates_per_step = 1;
   // "step": each transition is stored as it happens; "episode_end": the episode is stored when
   // it ends (the paper's released code, so learning starts in episode 2).
   std::string store = "step";
-  int checkpoint_every = 10;     // episodes between `last` checkpoints (and at the end)
+  int checkpoint_every = 10;               // episodes between `last` checkpoints (and at the end)
   std::optional<long> inject_nan_at_step;  // fault injection for tests: a NaN cost at this step
 
   static TrainOptions from_config(ConfigReader& block);
@@ -31,15 +31,15 @@ struct TrainOptions {
 
 // `eval.*`: periodic deterministic evaluation that selects the best checkpoint.
 struct EvalOptions {
-  int every = 5;                     // episodes between evaluations
-  std::vector<EvalRecord> records;   // default: the training ground motion
+  int every = 5;                    // episodes between evaluations
+  std::vector<EvalRecord> records;  // default: the training ground motion
 
   static EvalOptions from_config(ConfigReader& block, const Json& training_ground_motion);
 };
 
 // `test.*`: the final evaluation of the best policy with its baselines.
 struct TestOptions {
-  std::vector<EvalRecord> records;   // default: the eval records
+  std::vector<EvalRecord> records;  // default: the eval records
   // The "lqr" baseline: a prior block evaluated at α = 1. Default: the run's prior at α = 1
   // (absent when the run has no prior and none is given).
   std::optional<Json> lqr_baseline;

@@ -1,15 +1,15 @@
 #include "experiments/trainer.h"
 
+#include <fmt/format.h>
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
-
-#include <fmt/format.h>
-#include <spdlog/sinks/basic_file_sink.h>
-#include <spdlog/spdlog.h>
 
 #include "core/error.h"
 #include "core/files.h"
@@ -55,10 +55,14 @@ uint64_t episode_seed(uint64_t run_seed, int episode) {
 
 const char* to_string(RunStatus status) {
   switch (status) {
-    case RunStatus::kOk: return "ok";
-    case RunStatus::kDiverged: return "diverged";
-    case RunStatus::kInterrupted: return "interrupted";
-    case RunStatus::kFailed: return "failed";
+    case RunStatus::kOk:
+      return "ok";
+    case RunStatus::kDiverged:
+      return "diverged";
+    case RunStatus::kInterrupted:
+      return "interrupted";
+    case RunStatus::kFailed:
+      return "failed";
   }
   return "failed";
 }
@@ -87,9 +91,12 @@ struct Trainer::State {
   Json to_json() const {
     Json peaks = Json::array();
     for (const auto& e : episodes) peaks.push_back({e.peak, e.rms, e.uncontrolled_peak});
-    return {{"episodes_done", episodes_done}, {"env_steps", env_steps},
-            {"updates", updates},             {"best_eval_cost", best_eval_cost},
-            {"best_episode", best_episode},   {"wall_seconds", elapsed()},
+    return {{"episodes_done", episodes_done},
+            {"env_steps", env_steps},
+            {"updates", updates},
+            {"best_eval_cost", best_eval_cost},
+            {"best_episode", best_episode},
+            {"wall_seconds", elapsed()},
             {"episodes", peaks}};
   }
 
@@ -108,7 +115,9 @@ struct Trainer::State {
 };
 
 Trainer::Trainer(ConfigDocument doc, std::string run_directory)
-    : doc_(std::move(doc)), directory_(std::move(run_directory)), state_(std::make_unique<State>()) {
+    : doc_(std::move(doc)),
+      directory_(std::move(run_directory)),
+      state_(std::make_unique<State>()) {
   ConfigReader top = doc_.top();
   seed_ = static_cast<uint64_t>(top.integer("seed", 0, Range::non_negative()));
   env_ = build_controlled_env(top.child("env"), top.child("prior"));
@@ -153,8 +162,8 @@ void Trainer::open_logs(bool resume) {
   const std::string env_id = doc_.root["env"].value("type", "env");
   monitor_ = std::make_unique<CsvLog>(
       monitor, std::vector<std::string>{"r", "l", "t"},
-      std::vector<std::string>{fmt::format("#{{\"t_start\": {:.3f}, \"env_id\": \"{}\"}}",
-                                           t_start, env_id)});
+      std::vector<std::string>{
+          fmt::format("#{{\"t_start\": {:.3f}, \"env_id\": \"{}\"}}", t_start, env_id)});
 }
 
 void Trainer::save_checkpoint(const std::string& name) const {
@@ -208,19 +217,21 @@ void Trainer::train_episode(int episode) {
     }
     if (!std::isfinite(cost) || !std::all_of(step.observation.begin(), step.observation.end(),
                                              [](float v) { return std::isfinite(v); })) {
-      throw DivergenceError(fmt::format("episode {}, step {} (env step {}): the plant gave a "
-                                        "non-finite cost or observation (cost = {})",
-                                        episode, k + 1, state_->env_steps, cost));
+      throw DivergenceError(
+          fmt::format("episode {}, step {} (env step {}): the plant gave a "
+                      "non-finite cost or observation (cost = {})",
+                      episode, k + 1, state_->env_steps, cost));
     }
     response.add(step.info.signals);
     if (keep_series) series.rows.push_back(step.info.signals);
     total_cost += step.info.cost;
-    const Transition transition{observation.data(), action.data(),         -cost, cost,
+    const Transition transition{observation.data(),      action.data(),   -cost,         cost,
                                 step.observation.data(), step.terminated, step.truncated};
     if (train_.store == "step") {
       agent_->observe(transition);
     } else {
-      held.push_back({observation, action, step.observation, cost, step.terminated, step.truncated});
+      held.push_back(
+          {observation, action, step.observation, cost, step.terminated, step.truncated});
     }
     if (agent_->stored_transitions() > train_.learning_starts) {
       for (int u = 0; u < train_.updates_per_step; ++u) {
@@ -228,17 +239,17 @@ void Trainer::train_episode(int episode) {
         ++updates;
         for (const auto& [name, value] : stats) {
           if (!std::isfinite(value)) {
-            throw DivergenceError(fmt::format(
-                "episode {}, step {} (env step {}): update gave {} = {}", episode, k + 1,
-                state_->env_steps, name, value));
+            throw DivergenceError(
+                fmt::format("episode {}, step {} (env step {}): update gave {} = {}", episode,
+                            k + 1, state_->env_steps, name, value));
           }
           stat_sums[name] += value;
         }
       }
     }
     if (step.terminated) {
-      throw DivergenceError(fmt::format("episode {}, step {}: {}", episode, k + 1,
-                                        step.info.termination_reason));
+      throw DivergenceError(
+          fmt::format("episode {}, step {}: {}", episode, k + 1, step.info.termination_reason));
     }
     observation = step.observation;
   }
@@ -257,7 +268,8 @@ void Trainer::train_episode(int episode) {
   std::optional<double> eval_cost;
   if (episode % eval_.every == 0 || episode == train_.episodes) {
     double cost_sum = 0;
-    for (auto& evaluator : evaluators_) cost_sum += evaluator->cost(*agent_, derive_seed(seed_, "eval"));
+    for (auto& evaluator : evaluators_)
+      cost_sum += evaluator->cost(*agent_, derive_seed(seed_, "eval"));
     eval_cost = cost_sum;
     if (cost_sum < state_->best_eval_cost) {
       state_->best_eval_cost = cost_sum;
@@ -267,16 +279,16 @@ void Trainer::train_episode(int episode) {
   }
 
   std::vector<std::string> row = {std::to_string(episode),
-                                   std::to_string(state_->env_steps),
-                                   cell(-total_cost),
-                                   cell(total_cost),
-                                   cell(m.peak_abs_acceleration),
-                                   cell(m.rms_abs_acceleration),
-                                   cell(m.peak_displacement),
-                                   cell(m.peak_force),
-                                   cell(uncontrolled_peak),
-                                   m.peak_abs_acceleration > uncontrolled_peak ? "1" : "0",
-                                   env.episode_label()};
+                                  std::to_string(state_->env_steps),
+                                  cell(-total_cost),
+                                  cell(total_cost),
+                                  cell(m.peak_abs_acceleration),
+                                  cell(m.rms_abs_acceleration),
+                                  cell(m.peak_displacement),
+                                  cell(m.peak_force),
+                                  cell(uncontrolled_peak),
+                                  m.peak_abs_acceleration > uncontrolled_peak ? "1" : "0",
+                                  env.episode_label()};
   for (const auto& name : kStatColumns) {
     const auto it = stat_sums.find(name);
     row.push_back(it == stat_sums.end() || updates == 0 ? "" : cell(it->second / updates));
@@ -285,7 +297,8 @@ void Trainer::train_episode(int episode) {
   row.push_back(eval_cost ? cell(*eval_cost) : "");
   row.push_back(fmt::format("{:.3f}", state_->elapsed()));
   progress_->append(row);
-  monitor_->append({cell(-total_cost), std::to_string(steps), fmt::format("{:.3f}", state_->elapsed())});
+  monitor_->append(
+      {cell(-total_cost), std::to_string(steps), fmt::format("{:.3f}", state_->elapsed())});
   spdlog::get("run")->info("episode {}: peak abs acc {:.4g} (uncontrolled {:.4g}), cost {:.4g}{}",
                            episode, m.peak_abs_acceleration, uncontrolled_peak, total_cost,
                            eval_cost ? fmt::format(", eval cost {:.4g}", *eval_cost) : "");
@@ -307,7 +320,8 @@ void Trainer::write_training_series(int episode, const Timeseries& series,
     csv += fmt::format("{:.10g},{:.10g}\n", free[index("x")], free[index("abs_acc")]);
   }
   fs::create_directories(directory_ + "/train_timeseries");
-  write_file_atomic(fmt::format("{}/train_timeseries/episode_{:04d}.csv", directory_, episode), csv);
+  write_file_atomic(fmt::format("{}/train_timeseries/episode_{:04d}.csv", directory_, episode),
+                    csv);
 }
 
 Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
@@ -325,17 +339,17 @@ Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
       first_below = static_cast<int>(i + 1);
     }
   }
-  summary["training"] = {{"episodes", state_->episodes_done},
-                         {"env_steps", state_->env_steps},
-                         {"updates", state_->updates},
-                         {"max_train_peak_abs_acceleration", max_peak},
-                         {"max_train_rms_abs_acceleration", max_rms},
-                         {"episodes_exceeding_uncontrolled_peak", exceeded},
-                         {"first_episode_below_uncontrolled_peak", first_below},
-                         {"best_episode", state_->best_episode},
-                         {"best_eval_cost", std::isfinite(state_->best_eval_cost)
-                                                ? Json(state_->best_eval_cost)
-                                                : Json(nullptr)}};
+  summary["training"] = {
+      {"episodes", state_->episodes_done},
+      {"env_steps", state_->env_steps},
+      {"updates", state_->updates},
+      {"max_train_peak_abs_acceleration", max_peak},
+      {"max_train_rms_abs_acceleration", max_rms},
+      {"episodes_exceeding_uncontrolled_peak", exceeded},
+      {"first_episode_below_uncontrolled_peak", first_below},
+      {"best_episode", state_->best_episode},
+      {"best_eval_cost",
+       std::isfinite(state_->best_eval_cost) ? Json(state_->best_eval_cost) : Json(nullptr)}};
   if (status == RunStatus::kOk) {
     load_checkpoint("best");
     agent_->export_policy(directory_ + "/policy.ts.pt");
@@ -344,8 +358,8 @@ Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
     Json test = Json::object();
     for (const auto& record : test_.records) {
       RecordEvaluator evaluator(record, blocks);
-      Json metrics =
-          evaluator.evaluate(*agent_, derive_seed(seed_, "test"), directory_ + "/eval/" + record.name);
+      Json metrics = evaluator.evaluate(*agent_, derive_seed(seed_, "test"),
+                                        directory_ + "/eval/" + record.name);
       for (const char* baseline : {"uncontrolled", "lqr", "prior"}) {
         if (!metrics.contains(baseline)) continue;
         Json ratios;
@@ -366,9 +380,10 @@ Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
 int Trainer::run(bool resume) {
   const std::string summary_path = directory_ + "/summary.json";
   if (!resume && fs::exists(directory_) && !fs::is_empty(directory_)) {
-    throw InputError(fmt::format("--out {}: the directory exists; use --resume to continue that "
-                                 "run, or choose another directory",
-                                 directory_));
+    throw InputError(
+        fmt::format("--out {}: the directory exists; use --resume to continue that "
+                    "run, or choose another directory",
+                    directory_));
   }
   bool resumed = false;
   if (resume && fs::exists(directory_ + "/config.json")) {
@@ -377,9 +392,10 @@ int Trainer::run(bool resume) {
     saved.erase("guidedrl");
     current.erase("guidedrl");
     if (saved != current) {
-      throw InputError(fmt::format("--resume {}: the config differs from the one this run was "
-                                   "started with ({}/config.json)",
-                                   directory_, directory_));
+      throw InputError(
+          fmt::format("--resume {}: the config differs from the one this run was "
+                      "started with ({}/config.json)",
+                      directory_, directory_));
     }
     if (fs::exists(summary_path)) {
       const Json summary = Json::parse(std::ifstream(summary_path));
@@ -402,8 +418,8 @@ int Trainer::run(bool resume) {
   if (logger) spdlog::drop("run");
   logger = spdlog::basic_logger_mt("run", directory_ + "/log.txt");
   logger->flush_on(spdlog::level::info);
-  logger->info("{} {} (seed {}, {} episodes)", resumed ? "resuming" : "starting", directory_,
-               seed_, train_.episodes);
+  logger->info("{} {} (seed {}, {} episodes)", resumed ? "resuming" : "starting", directory_, seed_,
+               train_.episodes);
 
   install_interrupt_handlers();
   RunStatus status = RunStatus::kOk;
@@ -414,11 +430,12 @@ int Trainer::run(bool resume) {
       const long steps_before = state_->env_steps;
       const double time_before = state_->elapsed();
       train_episode(episode);
-      const double rate = (state_->env_steps - steps_before) / std::max(1e-9, state_->elapsed() - time_before);
+      const double rate =
+          (state_->env_steps - steps_before) / std::max(1e-9, state_->elapsed() - time_before);
       const auto& last = state_->episodes.back();
-      progress.update(episode, fmt::format("peak {:.3g} (unc {:.3g})  best eval {:.4g}  {:.0f} steps/s",
-                                           last.peak, last.uncontrolled_peak,
-                                           state_->best_eval_cost, rate));
+      progress.update(episode,
+                      fmt::format("peak {:.3g} (unc {:.3g})  best eval {:.4g}  {:.0f} steps/s",
+                                  last.peak, last.uncontrolled_peak, state_->best_eval_cost, rate));
       if (episode % train_.checkpoint_every == 0 || episode == train_.episodes) {
         save_checkpoint("last");
       }
@@ -443,14 +460,19 @@ int Trainer::run(bool resume) {
 
   const Json summary = test_and_summarise(status, reason);
   write_json_atomic(summary_path, summary);
-  logger->info("finished: status {}{}", to_string(status), reason.empty() ? "" : " (" + reason + ")");
+  logger->info("finished: status {}{}", to_string(status),
+               reason.empty() ? "" : " (" + reason + ")");
   std::printf("%s: status %s%s\n", directory_.c_str(), to_string(status),
               reason.empty() ? "" : (" - " + reason).c_str());
   switch (status) {
-    case RunStatus::kOk: return 0;
-    case RunStatus::kDiverged: return 3;
-    case RunStatus::kInterrupted: return 130;
-    case RunStatus::kFailed: return 1;
+    case RunStatus::kOk:
+      return 0;
+    case RunStatus::kDiverged:
+      return 3;
+    case RunStatus::kInterrupted:
+      return 130;
+    case RunStatus::kFailed:
+      return 1;
   }
   return 1;
 }

@@ -1,8 +1,8 @@
 #pragma once
 
-#include <optional>
-
 #include <torch/torch.h>
+
+#include <optional>
 
 namespace guidedrl {
 

@@ -2,13 +2,12 @@
 
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/core/DistributionsHelper.h>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <mutex>
-
-#include <fmt/format.h>
 
 #include "core/error.h"
 #include "core/seeding.h"
@@ -66,24 +65,31 @@ void OffPolicyAgent::act(const float* observation, bool deterministic, float* ac
 void OffPolicyAgent::observe(const Transition& t) {
   // Replay holds the actor's own scale; a supervisor's action may lie outside it.
   for (int j = 0; j < spec_.action_dim; ++j) {
-    stored_action_[j] = std::clamp(static_cast<float>(t.action[j] / options_.action_scale),
-                                   -1.0f, 1.0f);
+    stored_action_[j] =
+        std::clamp(static_cast<float>(t.action[j] / options_.action_scale), -1.0f, 1.0f);
   }
   const bool done = t.terminated || (t.truncated && options_.terminal_at_time_limit);
   replay_.add(t.observation, stored_action_.data(), t.reward, t.cost, t.next_observation, done);
   ++observed_steps_;
 }
 
-double OffPolicyAgent::apply_learning_rate_decay() {
+double OffPolicyAgent::apply_learning_rate_decay(torch::optim::Adam& critic_optimizer) {
   if (options_.lr_decay_steps == 0) return 1.0;
   const double factor =
       std::max(0.0, 1.0 - static_cast<double>(observed_steps_) / options_.lr_decay_steps);
   set_learning_rate(actor_optimizer_, options_.lr_actor * factor);
+  set_learning_rate(critic_optimizer, options_.lr_critic * factor);
   entropy_weight_.set_learning_rate(options_.lr_actor * factor);
   return factor;
 }
 
-void OffPolicyAgent::draw_noise(torch::Tensor& noise) { noise.normal_(0.0, 1.0, learning_generator_); }
+const ReplayBatch& OffPolicyAgent::sample_batch() {
+  return replay_.sample(learning_generator_, options_.replay_with_replacement);
+}
+
+void OffPolicyAgent::draw_noise(torch::Tensor& noise) {
+  noise.normal_(0.0, 1.0, learning_generator_);
+}
 
 double OffPolicyAgent::update_entropy_weight(double mean_log_prob) {
   if (!options_.learn_entropy_weight) return 0.0;
@@ -93,7 +99,8 @@ double OffPolicyAgent::update_entropy_weight(double mean_log_prob) {
 void OffPolicyAgent::save(const std::string& directory) const {
   std::error_code error;
   fs::create_directories(directory, error);
-  if (error) throw InputError(directory + ": cannot create checkpoint directory: " + error.message());
+  if (error)
+    throw InputError(directory + ": cannot create checkpoint directory: " + error.message());
   torch::serialize::OutputArchive archive;
   archive.write("algorithm", c10::IValue(algorithm()));
   archive.write("dims", torch::tensor({static_cast<int64_t>(spec_.observation_dim),
@@ -135,8 +142,7 @@ void OffPolicyAgent::load(const std::string& directory) {
       dims[1].item<int64_t>() != spec_.action_dim) {
     throw InputError(fmt::format(
         "{}: checkpoint for observation_dim {} and action_dim {}; this agent has {} and {}", path,
-        dims[0].item<int64_t>(), dims[1].item<int64_t>(), spec_.observation_dim,
-        spec_.action_dim));
+        dims[0].item<int64_t>(), dims[1].item<int64_t>(), spec_.observation_dim, spec_.action_dim));
   }
   archive.read("observed_steps", steps);
   observed_steps_ = steps[0].item<int64_t>();

@@ -1,11 +1,11 @@
 #pragma once
 
+#include <torch/torch.h>
+
 #include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <torch/torch.h>
 
 #include "core/agent.h"
 #include "core/replay_buffer.h"
@@ -45,9 +45,11 @@ class OffPolicyAgent : public Agent {
   virtual void save_state(torch::serialize::OutputArchive& archive) const = 0;
   virtual void load_state(torch::serialize::InputArchive& archive) = 0;
 
-  // Sets the decayed learning rates for this update (actor, entropy weight) and returns the
-  // decay factor for the derived class's optimisers.
-  double apply_learning_rate_decay();
+  // Sets the decayed learning rates of this update (actor, entropy weight, critic) and returns
+  // the decay factor, for any further optimiser of the derived class.
+  double apply_learning_rate_decay(torch::optim::Adam& critic_optimizer);
+  // A batch from the replay buffer (overwritten by the next one).
+  const ReplayBatch& sample_batch();
   // Fills `noise` with N(0, 1) draws from the learning stream.
   void draw_noise(torch::Tensor& noise);
   // Steps the entropy weight on sg(mean log π) + H̄ when it is learned; returns its loss.

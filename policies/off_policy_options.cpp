@@ -14,9 +14,8 @@ OffPolicyOptions OffPolicyOptions::from_config(ConfigReader& block,
   o.replay_capacity =
       block.integer("replay_capacity", defaults.replay_capacity, Range::at_least(1));
   if (o.replay_capacity < o.batch_size) {
-    block.fail("replay_capacity",
-               fmt::format("expected an integer >= {} = {}", block.key_path("batch_size"),
-                           o.batch_size));
+    block.fail("replay_capacity", fmt::format("expected an integer >= {} = {}",
+                                              block.key_path("batch_size"), o.batch_size));
   }
   o.replay_with_replacement =
       block.boolean("replay_with_replacement", defaults.replay_with_replacement);
@@ -32,8 +31,7 @@ OffPolicyOptions OffPolicyOptions::from_config(ConfigReader& block,
   ConfigReader critic = block.child("critic");
   o.critic = MlpOptions::from_config(critic, defaults.critic);
   critic.done();
-  o.entropy_weight =
-      block.number("entropy_weight", defaults.entropy_weight, Range::non_negative());
+  o.entropy_weight = block.number("entropy_weight", defaults.entropy_weight, Range::non_negative());
   o.learn_entropy_weight = block.boolean("learn_entropy_weight", defaults.learn_entropy_weight);
   o.target_entropy = block.number("target_entropy", -static_cast<double>(action_dim));
   return o;

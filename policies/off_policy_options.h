@@ -8,8 +8,8 @@
 
 namespace guidedrl {
 
-// Settings every off-policy actor-critic here shares (keys of the `agent` block). Each algorithm
-// supplies its own defaults (LAC: the paper's released code; SAC: SAC v2).
+// Settings every off-policy actor-critic here shares (keys of the `agent` block). The defaults
+// below are SAC v2's; LAC replaces them by the paper's released-code values.
 struct OffPolicyOptions {
   double action_scale = 1.0;  // act() returns tanh(u) · action_scale (the RL part's range)
   double gamma = 0.99;
@@ -25,8 +25,8 @@ struct OffPolicyOptions {
   // Every learning rate decays linearly to 0 over this many observed env steps (0 = constant).
   int64_t lr_decay_steps = 0;
   Initialization init = Initialization::kTorchDefault;
-  SquashedGaussianOptions actor;
-  MlpOptions critic;
+  SquashedGaussianOptions actor = {{{256, 256}, Activation::kRelu}, -20.0, 2.0};
+  MlpOptions critic = {{256, 256}, Activation::kRelu};
   double entropy_weight = 1.0;  // initial β_H
   bool learn_entropy_weight = true;
   double target_entropy = -1.0;  // H̄; the default is -action_dim

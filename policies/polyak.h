@@ -8,4 +8,7 @@ namespace guidedrl {
 // architecture). tau = 1 copies exactly and tau = 0 leaves the target exactly unchanged.
 void polyak_update(torch::nn::Module& target, const torch::nn::Module& source, double tau);
 
+// Starts a target network: an exact copy of `source` whose parameters autograd never tracks.
+void start_target_network(torch::nn::Module& target, const torch::nn::Module& source);
+
 }  // namespace guidedrl

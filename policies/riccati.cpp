@@ -28,8 +28,9 @@ std::string show(const MatrixXd& M) {
   std::string out = "[";
   for (Eigen::Index i = 0; i < M.rows(); ++i) {
     out += i ? ", [" : "[";
-    for (Eigen::Index j = 0; j < M.cols(); ++j)
+    for (Eigen::Index j = 0; j < M.cols(); ++j) {
       out += fmt::format("{}{:.6g}", j ? ", " : "", M(i, j));
+    }
     out += "]";
   }
   return out + "]";

@@ -9,15 +9,12 @@ A DIR (ground-motion output) gives DIR/ground_motion.png (or OUT/DIR-name.png): 
 CSV-stem.png beside it: the record and its PSD.
 """
 import argparse
-import json
 import os
 import sys
 
-import matplotlib
 import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import plt, read_json
 
 
 def read_record(path):
@@ -69,8 +66,7 @@ def plot(time, accel, title, spectra, out):
 
 
 def plot_directory(directory, args):
-    with open(os.path.join(directory, "summary.json")) as f:
-        summary = json.load(f)
+    summary = read_json(os.path.join(directory, "summary.json"))
     realisations = summary["realisations"]
     if not 0 <= args.record < len(realisations):
         sys.exit(f"plot_ground_motion.py: --record {args.record}: {directory} holds "
@@ -86,7 +82,10 @@ def plot_directory(directory, args):
         spectra.append((*welch(records, dt, segment), f"Welch, mean of {len(records)}", "k-"))
     psd = summary.get("welch_psd") or {}
     if psd.get("analytical"):
-        spectra.append((np.array(psd["omega"]), np.array(psd["analytical"]), "analytical", "r--"))
+        omega = np.array(psd["omega"])
+        spectra.append((omega, np.array(psd["analytical"]), "analytical S(ω)", "r--"))
+        spectra.append((omega, np.array(psd["analytical_aliased"]),
+                        f"analytical, aliased at dt = {dt} s", "m:"))
     title = (f"{chosen['name']}: seed {chosen['seed']}, PGA {chosen['pga']:.3g} m/s², "
              f"RMS {chosen['rms']:.3g} m/s², dt {dt} s")
     out = (os.path.join(args.out_dir, os.path.basename(os.path.normpath(directory)) + ".png")

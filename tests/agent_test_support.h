@@ -4,6 +4,7 @@
 
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
+#include <torch/torch.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,10 +12,9 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
-
-#include <torch/torch.h>
 
 #include "core/agent.h"
 #include "core/config.h"
@@ -37,6 +37,29 @@ inline std::unique_ptr<Agent> make_agent_from_json(const std::string& agent_json
   ConfigDocument doc = json_document("{\"agent\": " + agent_json + "}");
   ConfigReader block = doc.reader("agent");
   return make_agent(block, spec);
+}
+
+// An agent block of `type` with small networks (2 × 32) and batch 32, for fast tests.
+inline std::string small_agent_json(const std::string& type) {
+  return R"({"type": ")" + type +
+         R"(", "batch_size": 32, "actor": {"widths": [32, 32]}, "critic": {"widths": [32, 32]}})";
+}
+
+// An agent of a known type (LacAgent, SacAgent, ...) through the registry.
+template <class AgentType>
+std::unique_ptr<AgentType> make_typed_agent(const std::string& agent_json, const AgentSpec& spec) {
+  auto agent = make_agent_from_json(agent_json, spec);
+  return std::unique_ptr<AgentType>(dynamic_cast<AgentType*>(agent.release()));
+}
+
+// `out` as it reads back from a checkpoint file.
+inline torch::serialize::InputArchive reread(torch::serialize::OutputArchive& out) {
+  std::ostringstream bytes;
+  out.save_to(bytes);
+  std::istringstream in_bytes(bytes.str());
+  torch::serialize::InputArchive in;
+  in.load_from(in_bytes);
+  return in;
 }
 
 // A fresh temporary directory for one test.
@@ -68,7 +91,8 @@ inline std::string duffing_env_json(const std::string& record, int steps) {
   return R"({"type": "duffing", "mass": 1, "damping": 0.4, "stiffness": 100,
              "cubic_stiffness": 1, "dt": 0.02, "history": 4, "steps": )" +
          std::to_string(steps) + R"(, "ground_motion": {"type": "record", "interpolation":
-         "hold", "path": ")" + record + "\"}}";
+         "hold", "path": ")" +
+         record + "\"}}";
 }
 
 struct EnvAndPrior {
@@ -104,8 +128,7 @@ inline EpisodeSummary run_episode(
     int64_t learning_starts = 0,
     const std::function<void(const UpdateStats&)>& on_update = nullptr) {
   const auto& names = env.signal_names();
-  const size_t abs_acc =
-      std::find(names.begin(), names.end(), "abs_acc") - names.begin();
+  const size_t abs_acc = std::find(names.begin(), names.end(), "abs_acc") - names.begin();
   std::vector<float> observation = env.reset(seed);
   std::vector<float> action(env.action_dim());
   EpisodeSummary summary;
@@ -177,6 +200,19 @@ inline size_t changed_tensors(const std::vector<torch::Tensor>& before,
   size_t changed = 0;
   for (size_t i = 0; i < now.size(); ++i) changed += !torch::equal(before[i], now[i]);
   return changed;
+}
+
+// Largest deviation of `target` from (1 - tau) · target_before + tau · source, element-wise.
+inline double polyak_deviation(const std::vector<torch::Tensor>& target_before,
+                               const torch::nn::Module& source, const torch::nn::Module& target,
+                               double tau) {
+  const auto s = source.parameters(), t = target.parameters();
+  double worst = 0.0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    const torch::Tensor expected = (1.0 - tau) * target_before[i] + tau * s[i];
+    worst = std::max(worst, (t[i] - expected).abs().max().item<double>());
+  }
+  return worst;
 }
 
 }  // namespace guidedrl::testing

@@ -1,9 +1,14 @@
 #include "policies/dual_variable.h"
 
+#include <torch/torch.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "agent_test_support.h"
+
 using namespace guidedrl;
+using guidedrl::testing::reread;
 
 TEST_CASE("a positive signal raises log x by the learning rate on Adam's first step") {
   DualVariable x(0.5, 1e-2);
@@ -33,11 +38,7 @@ TEST_CASE("a saved dual variable continues with the same Adam state") {
   a.update(-0.5);
   torch::serialize::OutputArchive out;
   a.save(out);
-  std::ostringstream stream;
-  out.save_to(stream);
-  std::istringstream in_stream(stream.str());
-  torch::serialize::InputArchive in;
-  in.load_from(in_stream);
+  torch::serialize::InputArchive in = reread(out);
   DualVariable b(7.0, 0.05);
   b.load(in);
   CHECK(b.log_value() == a.log_value());

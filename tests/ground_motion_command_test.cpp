@@ -33,15 +33,20 @@ TEST_CASE("ground-motion writes the realisations and a summary that matches the 
 
   const auto& psd = summary["welch_psd"];
   CHECK(psd["segment_samples"] == 256);
-  double worst = 0.0;
+  // Within 2..40 rad/s the estimate follows S(omega); over the whole band up to the Nyquist
+  // frequency it follows S aliased at dt, as samples of the continuous process must.
+  double worst = 0.0, worst_aliased = 0.0;
   for (size_t k = 0; k < psd["omega"].size(); ++k) {
-    const double omega = psd["omega"][k];
-    if (omega < 2.0 || omega > 40.0) continue;
-    worst = std::max(worst, std::abs(psd["estimate"][k].get<double>() /
-                                         psd["analytical"][k].get<double>() -
-                                     1.0));
+    const double omega = psd["omega"][k], estimate = psd["estimate"][k];
+    if (omega < 2.0) continue;
+    const double aliased = psd["analytical_aliased"][k];
+    worst_aliased = std::max(worst_aliased, std::abs(estimate / aliased - 1.0));
+    if (omega <= 40.0)
+      worst = std::max(worst, std::abs(estimate / psd["analytical"][k].get<double>() - 1.0));
   }
   CHECK(worst < 0.10);
+  CHECK(worst_aliased < 0.10);
+  CHECK(psd["analytical_aliased"].back() > 2.0 * psd["analytical"].back().get<double>());
 
   // Each realisation: its CSV, and the PGA, RMS and seed that regenerate it.
   const auto& realisations = summary["realisations"];
@@ -64,7 +69,8 @@ TEST_CASE("ground-motion writes the realisations and a summary that matches the 
   CHECK(realisations[7]["rms"].get<double>() == Approx(std::sqrt(sum_squares / 2001)));
 
   write_text(dir.file("again.json"), R"({"type": "kanai_tajimi", "s0": 0.01, "dt": 0.01,
-      "per_episode": "fixed", "seed": )" + realisations[7]["seed"].dump() + "}");
+      "per_episode": "fixed", "seed": )" +
+                                         realisations[7]["seed"].dump() + "}");
   REQUIRE(run_guidedrl("ground-motion " + dir.file("again.json") + " --out " + dir.file("again"))
               .status == 0);
   CHECK(read_text(dir.file("again") + "/realisation_000.csv") == csv);

@@ -81,8 +81,10 @@ TEST_CASE("El Centro at dt 0.01 drives the plant at control period 0.02 as a fin
   const double rms = std::sqrt(sum_squares / 1500);
   INFO("env peak " << response.peak << " rms " << response.rms << "; reference " << peak << " "
                    << rms);
-  CHECK(response.peak == Approx(peak).epsilon(0.005));
-  CHECK(response.rms == Approx(rms).epsilon(0.005));
+  // The acceptance bound is 0.5 %; hold it to 1e-4, because silently resampling the record to
+  // the control period would move both figures by only 0.25 %.
+  CHECK(response.peak == Approx(peak).epsilon(1e-4));
+  CHECK(response.rms == Approx(rms).epsilon(1e-4));
   CHECK(peak > 0.05);  // El Centro moves this plant by several centimetres
 }
 
@@ -90,8 +92,11 @@ TEST_CASE("a record shorter than the episode ends in free vibration, and the epi
   auto env = make_duffing({{"type", "duffing"},
                            {"steps", 100},
                            {"ground_motion",
-                            {{"type", "kanai_tajimi"}, {"s0", 0.01}, {"dt", 0.02},
-                             {"duration", 1.0}, {"per_episode", "fixed"}}}});
+                            {{"type", "kanai_tajimi"},
+                             {"s0", 0.01},
+                             {"dt", 0.02},
+                             {"duration", 1.0},
+                             {"per_episode", "fixed"}}}});
   env->reset(0);
   const auto& names = env->signal_names();
   const size_t ground = std::find(names.begin(), names.end(), "ground_acc") - names.begin();
@@ -114,9 +119,9 @@ TEST_CASE("a record shorter than the episode ends in free vibration, and the epi
 }
 
 TEST_CASE("the env draws each episode's ground motion: the trainer only resets") {
-  const Json list = {{"type", "list"},
-                     {"records", {{{"path", "builtin:paper_like_train"}},
-                                  {{"path", "builtin:paper_like_test"}}}}};
+  const Json list = {
+      {"type", "list"},
+      {"records", {{{"path", "builtin:paper_like_train"}}, {{"path", "builtin:paper_like_test"}}}}};
   auto env = make_duffing({{"type", "duffing"}, {"steps", 10}, {"ground_motion", list}});
   std::vector<std::string> labels;
   for (uint64_t seed : {5, 6, 7}) {
@@ -148,10 +153,10 @@ TEST_CASE("the built-in records give the paper's uncontrolled response to within
   };
   for (const Expected& e : {Expected{"paper_like_train", 0.03822, 0.01240, 3.825, 1.241},
                             Expected{"paper_like_test", 0.03439, 0.01209, 3.452, 1.210}}) {
-    auto env = make_duffing(
-        {{"type", "duffing"},
-         {"ground_motion",
-          {{"path", std::string("builtin:") + e.record}, {"interpolation", "hold"}}}});
+    auto env =
+        make_duffing({{"type", "duffing"},
+                      {"ground_motion",
+                       {{"path", std::string("builtin:") + e.record}, {"interpolation", "hold"}}}});
     const Response x = run(*env, "x"), acc = run(*env, "abs_acc");
     INFO(e.record << ": " << x.peak << " " << x.rms << " " << acc.peak << " " << acc.rms);
     CHECK(x.peak == Approx(e.peak_x).epsilon(0.05));

@@ -14,11 +14,16 @@ using guidedrl::testing::write_text;
 
 namespace {
 
-// Builds a source from a block whose relative paths resolve against `directory`.
-std::unique_ptr<GroundMotionSource> source_of(Json block, const std::string& directory = "") {
+// Builds a source from a block whose relative paths resolve against `directory`; the defaults
+// used are echoed into the block.
+std::unique_ptr<GroundMotionSource> source_in(Json& block, const std::string& directory = "") {
   const auto origin = std::make_shared<ConfigOrigin>(ConfigOrigin{"test.json", directory});
   ConfigReader reader(&block, "env.ground_motion", origin);
   return make_ground_motion(reader);
+}
+
+std::unique_ptr<GroundMotionSource> source_of(Json block, const std::string& directory = "") {
+  return source_in(block, directory);
 }
 
 std::string error_of(Json block, const std::string& directory = "") {
@@ -36,8 +41,8 @@ void write_ramp(const TempDir& dir) {
              "time_s,ground_accel_m_s2\n0,0\n0.02,1\n0.04,-2\n0.06,3\n0.08,4\n0.1,-5\n");
 }
 
-const Json kGenerator = {{"type", "kanai_tajimi"}, {"s0", 0.01}, {"dt", 0.02},
-                         {"duration", 2.0},        {"seed", 5}};
+const Json kGenerator = {
+    {"type", "kanai_tajimi"}, {"s0", 0.01}, {"dt", 0.02}, {"duration", 2.0}, {"seed", 5}};
 
 }  // namespace
 
@@ -55,9 +60,9 @@ TEST_CASE("a record block scales, cuts a window and pads with zeros, without res
   CHECK(to_pga->accel[1] == 0.5);
 
   // Window [0.03, 0.09] s holds the samples at 0.04, 0.06, 0.08; time restarts at 0.
-  auto window = source_of({{"path", "ramp.csv"}, {"window", {0.03, 0.09}}, {"target_pga", 1.0}},
-                          dir.path())
-                    ->draw(0);
+  auto window =
+      source_of({{"path", "ramp.csv"}, {"window", {0.03, 0.09}}, {"target_pga", 1.0}}, dir.path())
+          ->draw(0);
   CHECK(window->accel == std::vector<double>{-0.5, 0.75, 1.0});
   CHECK(window->dt == Approx(0.02));
 
@@ -97,10 +102,11 @@ TEST_CASE("bad record blocks are rejected naming the key, the value and what is 
 }
 
 TEST_CASE("built-in records need no files") {
-  REQUIRE(builtin_record_names() == std::vector<std::string>{"paper_like_test", "paper_like_train"});
+  REQUIRE(builtin_record_names() ==
+          std::vector<std::string>{"paper_like_test", "paper_like_train"});
   const auto train = source_of({{"path", "builtin:paper_like_train"}})->draw(0);
-  const auto test = source_of({{"path", "builtin:paper_like_test"}, {"interpolation", "hold"}})
-                        ->draw(0);
+  const auto test =
+      source_of({{"path", "builtin:paper_like_test"}, {"interpolation", "hold"}})->draw(0);
   CHECK(train->name == "paper_like_train");
   CHECK(train->accel.size() == 1001);
   CHECK(train->dt == 0.02);
@@ -131,7 +137,7 @@ TEST_CASE("built-in records need no files") {
 
 TEST_CASE("a generator draws per episode: random by the reset seed, cycle in turn, or fixed") {
   Json random = kGenerator;
-  auto a = source_of(random), b = source_of(random);
+  auto a = source_in(random), b = source_of(random);
   const auto first = a->draw(11);
   b->draw(3);
   b->draw(4);
@@ -167,8 +173,8 @@ TEST_CASE("a list draws its records in turn, at random or always the first") {
   write_text(dir.file("flat.csv"), "ground_accel_m_s2\n1\n1\n1\n");
   const Json records = {{{"path", "ramp.csv"}}, {{"path", "flat.csv"}, {"dt", 0.01}}, kGenerator};
   auto names = [&](const std::string& mode, std::vector<uint64_t> seeds) {
-    auto source = source_of({{"type", "list"}, {"per_episode", mode}, {"records", records}},
-                            dir.path());
+    auto source =
+        source_of({{"type", "list"}, {"per_episode", mode}, {"records", records}}, dir.path());
     std::vector<std::string> out;
     for (uint64_t seed : seeds) out.push_back(source->draw(seed)->name.substr(0, 4));
     CHECK(source->generator() == nullptr);
@@ -186,19 +192,20 @@ TEST_CASE("a list draws its records in turn, at random or always the first") {
     CHECK(n > 10);  // about 20 each
   }
   Json cycle = {{"type", "list"}, {"records", records}};
-  source_of(cycle, dir.path());
+  source_in(cycle, dir.path());
   CHECK(cycle["per_episode"] == "cycle");  // the default, echoed
 
   CHECK_THAT(error_of({{"type", "list"}, {"records", Json::array()}}),
              Contains("env.ground_motion.records = []: expected a non-empty list"));
-  CHECK_THAT(error_of({{"type", "list"}, {"records", {{{"path", "builtin:paper_like_test"},
-                                                       {"interpolation", "hold"}}}}}),
-             Contains("env.ground_motion.records[0].interpolation = \"hold\": set interpolation "
-                      "on the list"));
+  CHECK_THAT(
+      error_of({{"type", "list"},
+                {"records", {{{"path", "builtin:paper_like_test"}, {"interpolation", "hold"}}}}}),
+      Contains("env.ground_motion.records[0].interpolation = \"hold\": set interpolation "
+               "on the list"));
   CHECK_THAT(error_of({{"type", "list"}, {"records", {{{"type", "list"}}}}}),
              Contains("env.ground_motion.records[0].type = \"list\": expected one of record, "
                       "kanai_tajimi"));
-  CHECK_THAT(error_of({{"type", "list"}, {"records", {{{"path", "builtin:paper_like_test"},
-                                                       {"scael", 2}}}}}),
+  CHECK_THAT(error_of({{"type", "list"},
+                       {"records", {{{"path", "builtin:paper_like_test"}, {"scael", 2}}}}}),
              Contains("env.ground_motion.records[0].scael: unknown key"));
 }

@@ -144,11 +144,12 @@ TEST_CASE("the Clough-Penzien high-pass removes the power at omega = 0") {
   CHECK(g.psd(0.0) == 0.0);
   CHECK(g.psd(0.3) < 0.01 * 0.01);
   CHECK(g.psd(15.6) == Approx(KanaiTajimiGenerator(tajimi(0.01)).psd(15.6)).epsilon(0.01));
-  // The variance from the Lyapunov equation is the integral of the PSD (trapezoid rule).
-  double integral = 0.0;
-  const double step = 0.001;
-  for (double w = step / 2; w < 5000.0; w += step) integral += 2.0 * g.psd(w) * step;
-  CHECK(g.stationary_variance() == Approx(integral).epsilon(1e-3));
+  // The variance from the Lyapunov equation is the integral of the PSD: midpoint rule up to W,
+  // and the tail of S ~ s0 4 zeta_g^2 omega_g^2 / omega^2 beyond it.
+  const double top = 5000.0, step = 0.001;
+  double integral = 2.0 * 0.01 * 4 * 0.36 * 15.6 * 15.6 / top;
+  for (double w = step / 2; w < top; w += step) integral += 2.0 * g.psd(w) * step;
+  CHECK(g.stationary_variance() == Approx(integral).epsilon(1e-5));
   CHECK(mean_square(realisations(g, 200)) == Approx(g.stationary_variance()).epsilon(0.03));
 }
 
@@ -178,7 +179,8 @@ TEST_CASE("generator blocks are read with defaults and rejected with the value a
                     Contains("gm.s0: missing; set s0 (white-noise intensity"));
   CHECK_THROWS_WITH(options_of(R"({"s0": 0.01, "zeta_f": 0.5})"), Contains("needs omega_f"));
   CHECK_THROWS_WITH(
-      options_of(R"({"s0": 0.01, "envelope": {"type": "trapezoid", "t1": 4, "t2": 2, "decay": 1}})"),
+      options_of(
+          R"({"s0": 0.01, "envelope": {"type": "trapezoid", "t1": 4, "t2": 2, "decay": 1}})"),
       Contains("gm.envelope.t2 = 2: expected t2 >= t1 = 4"));
   CHECK_THROWS_WITH(
       options_of(R"({"s0": 0.01, "envelope": {"type": "shinozuka_sato", "a": 1, "b": 0.5}})"),

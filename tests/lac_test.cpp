@@ -1,3 +1,5 @@
+#include <torch/torch.h>
+
 #include <catch2/catch.hpp>
 
 #include "agent_test_support.h"
@@ -10,12 +12,8 @@ using namespace guidedrl::testing;
 namespace {
 
 const AgentSpec kSpec{6, 1, 42};
-const std::string kSmall = R"({"type": "lac", "batch_size": 32, "actor": {"widths": [32, 32]},
-                               "critic": {"widths": [32, 32]}})";
-
 std::unique_ptr<LacAgent> small_lac(const std::string& patch = "{}", AgentSpec spec = kSpec) {
-  auto agent = make_agent_from_json(patched(kSmall, patch), spec);
-  return std::unique_ptr<LacAgent>(dynamic_cast<LacAgent*>(agent.release()));
+  return make_typed_agent<LacAgent>(patched(small_agent_json("lac"), patch), spec);
 }
 
 std::string error_of(const std::string& block) {
@@ -98,16 +96,9 @@ TEST_CASE("one LAC update moves every actor and critic parameter and the targets
   CHECK(changed_tensors(actor, *agent->actor()) == actor_tensors);
   CHECK(changed_tensors(critic, *agent->critic()) == critic_tensors);
   // The targets started equal to the networks: now (1 - τ) old + τ new.
-  const auto target = agent->target_actor()->parameters();
-  const auto now = agent->actor()->parameters();
-  for (size_t i = 0; i < target.size(); ++i) {
-    CHECK(torch::allclose(target[i], 0.995 * actor[i] + 0.005 * now[i], 0.0, 1e-7));
-  }
-  const auto target_critic = agent->target_critic()->parameters();
-  const auto critic_now = agent->critic()->parameters();
-  for (size_t i = 0; i < target_critic.size(); ++i) {
-    CHECK(torch::allclose(target_critic[i], 0.995 * critic[i] + 0.005 * critic_now[i], 0.0, 1e-7));
-  }
+  CHECK(polyak_deviation(actor, *agent->actor(), *agent->target_actor(), 0.005) <= 1e-7);
+  CHECK(polyak_deviation(critic, *agent->critic(), *agent->target_critic(), 0.005) <= 1e-7);
+  CHECK(changed_tensors(actor, *agent->target_actor()) == actor_tensors);
 }
 
 TEST_CASE("each LAC optimiser changes only its own parameters") {
@@ -125,11 +116,12 @@ TEST_CASE("each LAC optimiser changes only its own parameters") {
     auto agent = small_lac(R"({"lr_actor": 0, "lambda": 0.5})");
     observe_random_transitions(*agent, kSpec, 100, 2);
     const auto actor = snapshot(*agent->actor()), critic = snapshot(*agent->critic());
+    const double lambda = agent->lambda(), entropy_weight = agent->entropy_weight();
     const auto stats = agent->update();
     CHECK(changed_tensors(actor, *agent->actor()) == 0);
     CHECK(changed_tensors(critic, *agent->critic()) == critic.size());
-    CHECK(stats.at("lambda") == Approx(0.5).epsilon(1e-12));
-    CHECK(stats.at("entropy_weight") == Approx(2.0).epsilon(1e-12));
+    CHECK(stats.at("lambda") == lambda);
+    CHECK(stats.at("entropy_weight") == entropy_weight);
   }
 }
 
@@ -205,7 +197,7 @@ TEST_CASE("the learning rates decay linearly to zero over lr_decay_steps") {
   CHECK(changed_tensors(actor, *halfway->actor()) == actor.size());
 }
 
-TEST_CASE("act scales the squashed action; observe stores it normalised, with LAC's done") {
+TEST_CASE("act scales the squashed action, observe stores it normalised, with LAC's done") {
   auto agent = small_lac(R"({"action_scale": 2})");
   const torch::Tensor obs = torch::randn({6});
   float action = 0.0f;

@@ -1,6 +1,7 @@
 #include "policies/networks/lyapunov_critic.h"
 
 #include <ATen/CPUGeneratorImpl.h>
+#include <torch/torch.h>
 
 #include <catch2/catch.hpp>
 

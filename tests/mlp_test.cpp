@@ -1,6 +1,7 @@
 #include "policies/networks/mlp.h"
 
 #include <ATen/CPUGeneratorImpl.h>
+#include <torch/torch.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>

@@ -1,5 +1,7 @@
 #include "policies/polyak.h"
 
+#include <torch/torch.h>
+
 #include <catch2/catch.hpp>
 
 #include "policies/networks/mlp.h"

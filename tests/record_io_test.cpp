@@ -26,10 +26,10 @@ std::string at2(const std::string& units, const std::string& size_line,
 
 TEST_CASE("AT2 records read NPTS and DT in either header layout and convert g to m/s^2") {
   TempDir dir;
-  write_text(dir.file("new.AT2"), at2("ACCELERATION TIME SERIES IN UNITS OF G",
-                                      "NPTS=      6, DT=   .0050 SEC,"));
-  write_text(dir.file("old.at2"), at2("ACCELERATION TIME HISTORY IN UNITS OF G",
-                                      "    6    .00500    NPTS, DT"));
+  write_text(dir.file("new.AT2"),
+             at2("ACCELERATION TIME SERIES IN UNITS OF G", "NPTS=      6, DT=   .0050 SEC,"));
+  write_text(dir.file("old.at2"),
+             at2("ACCELERATION TIME HISTORY IN UNITS OF G", "    6    .00500    NPTS, DT"));
   for (const char* name : {"new.AT2", "old.at2"}) {
     const GroundMotionRecord r = read_at2_record(dir.file(name));
     CHECK(r.accel.size() == 6);
@@ -42,9 +42,8 @@ TEST_CASE("AT2 records read NPTS and DT in either header layout and convert g to
 
 TEST_CASE("AT2 units other than g, and fixed-width values that touch") {
   TempDir dir;
-  write_text(dir.file("gal.AT2"),
-             at2("ACCELERATION TIME SERIES IN UNITS OF CM/S/S", "NPTS= 3, DT= .01 SEC",
-                 " 1.5E+01-2.5E+01 1.0E+02\n"));
+  write_text(dir.file("gal.AT2"), at2("ACCELERATION TIME SERIES IN UNITS OF CM/S/S",
+                                      "NPTS= 3, DT= .01 SEC", " 1.5E+01-2.5E+01 1.0E+02\n"));
   const GroundMotionRecord r = read_at2_record(dir.file("gal.AT2"));
   REQUIRE(r.accel.size() == 3);
   CHECK(r.accel[0] == Approx(0.15));
@@ -57,8 +56,9 @@ TEST_CASE("malformed AT2 files are rejected with the path, the line and what was
   const std::string truncated = dir.file("truncated.AT2");
   write_text(truncated, at2("ACCELERATION TIME SERIES IN UNITS OF G", "NPTS= 8, DT= .01 SEC"));
   CHECK_THROWS_WITH(read_at2_record(truncated),
-                    truncated + ": the header says NPTS = 8, but the file holds 6 values "
-                                "(truncated file?)");
+                    truncated +
+                        ": the header says NPTS = 8, but the file holds 6 values "
+                        "(truncated file?)");
 
   const std::string feet = dir.file("feet.AT2");
   write_text(feet, at2("ACCELERATION TIME SERIES IN UNITS OF FT/S/S", "NPTS= 6, DT= .01 SEC"));
@@ -82,8 +82,7 @@ TEST_CASE("malformed AT2 files are rejected with the path, the line and what was
 
 TEST_CASE("El Centro 1940 (RSN6, 180 deg) loads as 5372 samples at 0.01 s with PGA 0.2808 g") {
   GUIDEDRL_REQUIRE_SHARED(shared);
-  const GroundMotionRecord r =
-      read_at2_record(*shared + "/data/records/RSN6_IMPVALL_ELC180.AT2");
+  const GroundMotionRecord r = read_at2_record(*shared + "/data/records/RSN6_IMPVALL_ELC180.AT2");
   CHECK(r.name == "RSN6_IMPVALL_ELC180");
   CHECK(r.accel.size() == 5372);
   CHECK(r.dt == 0.01);

@@ -1,13 +1,16 @@
 #include "core/replay_buffer.h"
 
 #include <ATen/CPUGeneratorImpl.h>
+#include <torch/torch.h>
 
 #include <catch2/catch.hpp>
 #include <set>
 
+#include "agent_test_support.h"
 #include "core/error.h"
 
 using namespace guidedrl;
+using guidedrl::testing::reread;
 
 namespace {
 
@@ -115,11 +118,7 @@ TEST_CASE("a saved buffer restores its transitions and continues the same draws"
   a.sample(ga, false);
   torch::serialize::OutputArchive out;
   a.save(out);
-  std::ostringstream stream;
-  out.save_to(stream);
-  std::istringstream in_stream(stream.str());
-  torch::serialize::InputArchive in;
-  in.load_from(in_stream);
+  torch::serialize::InputArchive in = reread(out);
   ReplayBuffer b(8, 2, 1, 4);
   b.load(in, "ckpt");
   CHECK(b.size() == 8);
@@ -132,9 +131,7 @@ TEST_CASE("a saved buffer restores its transitions and continues the same draws"
   add_numbered(b, 11);
   CHECK(torch::equal(a.sample(ga, false).observation, b.sample(gb, false).observation));
 
-  std::istringstream again(stream.str());
-  torch::serialize::InputArchive in2;
-  in2.load_from(again);
+  torch::serialize::InputArchive in2 = reread(out);
   ReplayBuffer wrong(16, 2, 1, 4);
   CHECK_THROWS_WITH(wrong.load(in2, "ckpt"),
                     Catch::StartsWith("ckpt: replay buffer of capacity 8, observation_dim 2"));

@@ -120,7 +120,7 @@ TEST_CASE("an injected NaN stops the run as diverged, saying where") {
   CHECK(summary["training"]["episodes"] == 1);
 }
 
-TEST_CASE("SIGTERM saves and reports interrupted; --resume ends where an uninterrupted run does") {
+TEST_CASE("SIGTERM saves and reports interrupted, and --resume ends where an uninterrupted run does") {
   TempDir dir;
   write_text(dir.file("config.json"), tiny_config(8).dump());
   const std::string config = dir.file("config.json");

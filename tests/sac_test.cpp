@@ -1,3 +1,5 @@
+#include <torch/torch.h>
+
 #include <catch2/catch.hpp>
 
 #include "agent_test_support.h"
@@ -10,12 +12,8 @@ using namespace guidedrl::testing;
 namespace {
 
 const AgentSpec kSpec{6, 1, 42};
-const std::string kSmall = R"({"type": "sac", "batch_size": 32, "actor": {"widths": [32, 32]},
-                               "critic": {"widths": [32, 32]}})";
-
 std::unique_ptr<SacAgent> small_sac(const std::string& patch = "{}", AgentSpec spec = kSpec) {
-  auto agent = make_agent_from_json(patched(kSmall, patch), spec);
-  return std::unique_ptr<SacAgent>(dynamic_cast<SacAgent*>(agent.release()));
+  return make_typed_agent<SacAgent>(patched(small_agent_json("sac"), patch), spec);
 }
 
 }  // namespace
@@ -61,11 +59,8 @@ TEST_CASE("one SAC update moves every actor and critic parameter and the target 
   agent->update();
   CHECK(changed_tensors(actor, *agent->actor()) == actor.size());
   CHECK(changed_tensors(critic, *agent->critic()) == critic.size());
-  const auto target = agent->target_critic()->parameters();
-  const auto now = agent->critic()->parameters();
-  for (size_t i = 0; i < target.size(); ++i) {
-    CHECK(torch::allclose(target[i], 0.995 * critic[i] + 0.005 * now[i], 0.0, 1e-7));
-  }
+  CHECK(polyak_deviation(critic, *agent->critic(), *agent->target_critic(), 0.005) <= 1e-7);
+  CHECK(changed_tensors(critic, *agent->target_critic()) == critic.size());
 }
 
 TEST_CASE("each SAC optimiser changes only its own parameters") {
@@ -81,10 +76,11 @@ TEST_CASE("each SAC optimiser changes only its own parameters") {
     auto agent = small_sac(R"({"lr_actor": 0})");
     observe_random_transitions(*agent, kSpec, 100, 2);
     const auto actor = snapshot(*agent->actor()), critic = snapshot(*agent->critic());
+    const double entropy_weight = agent->entropy_weight();
     const auto stats = agent->update();
     CHECK(changed_tensors(actor, *agent->actor()) == 0);
     CHECK(changed_tensors(critic, *agent->critic()) == critic.size());
-    CHECK(stats.at("entropy_weight") == Approx(1.0).epsilon(1e-12));
+    CHECK(stats.at("entropy_weight") == entropy_weight);
   }
 }
 

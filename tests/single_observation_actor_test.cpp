@@ -1,6 +1,7 @@
 #include "policies/networks/single_observation_actor.h"
 
 #include <ATen/CPUGeneratorImpl.h>
+#include <torch/torch.h>
 
 #include <catch2/catch.hpp>
 

@@ -1,4 +1,5 @@
 #include <ATen/CPUGeneratorImpl.h>
+#include <torch/torch.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -47,7 +48,7 @@ TEST_CASE("the squashed density integrates to 1 over (-1, 1)") {
   }
 }
 
-TEST_CASE("the log-probability sums log N(u; μ, σ) - log(1 - tanh²u) over the action") {
+TEST_CASE("the log-probability sums log N(u, μ, σ) - log(1 - tanh²u) over the action") {
   const torch::Tensor u = torch::tensor({{0.4, -2.0}}, torch::kFloat64);
   const torch::Tensor mean = torch::tensor({{0.1, -1.0}}, torch::kFloat64);
   const torch::Tensor log_std = torch::tensor({{-0.3, 0.2}}, torch::kFloat64);

@@ -21,7 +21,8 @@ namespace guidedrl::testing {
 class TempDir {
  public:
   TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "guidedrl-test-XXXXXX").string();
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "guidedrl-test-XXXXXX").string();
     path_ = ::mkdtemp(pattern.data());
   }
   ~TempDir() {
@@ -55,11 +56,11 @@ inline std::optional<std::string> shared_dir() {
   return std::nullopt;
 }
 
-#define GUIDEDRL_REQUIRE_SHARED(var)                                             \
-  const auto var = ::guidedrl::testing::shared_dir();                            \
-  if (!var) {                                                                    \
+#define GUIDEDRL_REQUIRE_SHARED(var)                                                       \
+  const auto var = ::guidedrl::testing::shared_dir();                                      \
+  if (!var) {                                                                              \
     WARN("skipped: ../shared (the paper's reference data) not found beside the checkout"); \
-    return;                                                                      \
+    return;                                                                                \
   }
 
 struct CommandResult {

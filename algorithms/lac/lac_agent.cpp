@@ -1,7 +1,6 @@
 // LAC, following the sequential update of algorithms.md step by step.
 #include "algorithms/lac/lac_agent.h"
 
-#include "policies/adam_learning_rate.h"
 #include "policies/checkpoint_parts.h"
 #include "policies/frozen_parameters.h"
 #include "policies/polyak.h"
@@ -60,10 +59,8 @@ LacAgent::LacAgent(const AgentSpec& spec, const LacOptions& options)
       actor_noise_(torch::empty({2 * options.common.batch_size, spec.action_dim})) {
   torch::Generator init = agent_generator(spec.seed, "critic_init");
   critic_->network()->initialize(options.common.init, init);
-  polyak_update(*target_critic_, *critic_, 1.0);
-  polyak_update(*target_actor_, *actor_, 1.0);
-  for (auto& p : target_critic_->parameters()) p.requires_grad_(false);
-  for (auto& p : target_actor_->parameters()) p.requires_grad_(false);
+  start_target_network(*target_critic_, *critic_);
+  start_target_network(*target_actor_, *actor_);
 }
 
 std::unique_ptr<Agent> LacAgent::create(ConfigReader& block, const AgentSpec& spec) {
@@ -72,10 +69,8 @@ std::unique_ptr<Agent> LacAgent::create(ConfigReader& block, const AgentSpec& sp
 
 UpdateStats LacAgent::update() {
   const OffPolicyOptions& o = options_;
-  const double decay = apply_learning_rate_decay();
-  set_learning_rate(critic_optimizer_, o.lr_critic * decay);
-  lambda_.set_learning_rate(o.lr_actor * decay);
-  const ReplayBatch& b = replay_.sample(learning_generator_, o.replay_with_replacement);
+  lambda_.set_learning_rate(o.lr_actor * apply_learning_rate_decay(critic_optimizer_));
+  const ReplayBatch& b = sample_batch();
   const int64_t n = o.batch_size;
 
   // 1. Critic target (no grad): a'' ~ π_θ'(s'), y = c + γ (1 - d) L_φ'(s', a'').
@@ -99,14 +94,14 @@ UpdateStats LacAgent::update() {
   //    J_π = sg(λ) Δ + sg(β_H) mean(log π_θ(ã|s)); step only the actor. The actor runs once on
   //    [s; s'] and the critic once on [(s', ã'); (s, a)].
   draw_noise(actor_noise_);
-  const auto sample =
-      actor_->sample(torch::cat({b.observation, b.next_observation}), actor_noise_);
+  const auto sample = actor_->sample(torch::cat({b.observation, b.next_observation}), actor_noise_);
   const torch::Tensor log_prob = sample.log_prob.narrow(0, 0, n);
   torch::Tensor delta, actor_loss;
   {
     FrozenParameters frozen(*critic_);
-    const torch::Tensor both = critic_->forward(torch::cat({b.next_observation, b.observation}),
-                                                torch::cat({sample.action.narrow(0, n, n), b.action}));
+    const torch::Tensor both =
+        critic_->forward(torch::cat({b.next_observation, b.observation}),
+                         torch::cat({sample.action.narrow(0, n, n), b.action}));
     delta = lyapunov_decrease(both.narrow(0, 0, n), both.narrow(0, n, n), b.cost, lac_.alpha3);
     actor_loss = lambda_.value() * delta + entropy_weight_.value() * log_prob.mean();
     actor_optimizer_.zero_grad();
@@ -141,8 +136,8 @@ double LacAgent::update_flops() const {
   const double actor = 2.0 * actor_->network()->multiply_adds();
   const double critic = 2.0 * critic_->network()->multiply_adds();
   const double n = static_cast<double>(options_.batch_size);
-  return n * (actor + critic)  // 1. target actor and critic on s'
-         + 3.0 * n * critic    // 2. critic step
+  return n * (actor + critic)                           // 1. target actor and critic on s'
+         + 3.0 * n * critic                             // 2. critic step
          + 3.0 * 2 * n * actor + 2.0 * 2 * n * critic;  // 3. actor step on [s; s']
 }
 

@@ -1,8 +1,8 @@
 #pragma once
 
-#include <memory>
-
 #include <torch/torch.h>
+
+#include <memory>
 
 #include "policies/dual_variable.h"
 #include "policies/networks/lyapunov_critic.h"

@@ -1,38 +1,15 @@
 // SAC v2, following algorithms.md step by step.
 #include "algorithms/sac/sac_agent.h"
 
-#include "policies/adam_learning_rate.h"
 #include "policies/checkpoint_parts.h"
 #include "policies/frozen_parameters.h"
 #include "policies/polyak.h"
 
 namespace guidedrl {
 
-OffPolicyOptions SacOptions::defaults() {
-  OffPolicyOptions d;
-  d.action_scale = 1.0;
-  d.gamma = 0.99;
-  d.tau = 0.005;
-  d.batch_size = 256;
-  d.replay_capacity = 1'000'000;
-  d.replay_with_replacement = true;
-  d.terminal_at_time_limit = false;
-  d.lr_actor = 3e-4;
-  d.lr_critic = 3e-4;
-  d.lr_decay_steps = 0;
-  d.init = Initialization::kTorchDefault;
-  d.actor.network = {{256, 256}, Activation::kRelu};
-  d.actor.log_std_min = -20.0;
-  d.actor.log_std_max = 2.0;
-  d.critic = {{256, 256}, Activation::kRelu};
-  d.entropy_weight = 1.0;
-  d.learn_entropy_weight = true;
-  return d;
-}
-
 SacOptions SacOptions::from_config(ConfigReader& block, int action_dim) {
   SacOptions o;
-  o.common = OffPolicyOptions::from_config(block, defaults(), action_dim);
+  o.common = OffPolicyOptions::from_config(block, OffPolicyOptions{}, action_dim);
   return o;
 }
 
@@ -54,8 +31,7 @@ SacAgent::SacAgent(const AgentSpec& spec, const SacOptions& options)
   torch::Generator init = agent_generator(spec.seed, "critic_init");
   critic_->q1()->initialize(options.common.init, init);
   critic_->q2()->initialize(options.common.init, init);
-  polyak_update(*target_critic_, *critic_, 1.0);
-  for (auto& p : target_critic_->parameters()) p.requires_grad_(false);
+  start_target_network(*target_critic_, *critic_);
 }
 
 std::unique_ptr<Agent> SacAgent::create(ConfigReader& block, const AgentSpec& spec) {
@@ -64,9 +40,8 @@ std::unique_ptr<Agent> SacAgent::create(ConfigReader& block, const AgentSpec& sp
 
 UpdateStats SacAgent::update() {
   const OffPolicyOptions& o = options_;
-  const double decay = apply_learning_rate_decay();
-  set_learning_rate(critic_optimizer_, o.lr_critic * decay);
-  const ReplayBatch& b = replay_.sample(learning_generator_, o.replay_with_replacement);
+  apply_learning_rate_decay(critic_optimizer_);
+  const ReplayBatch& b = sample_batch();
   const double beta = entropy_weight_.value();
 
   // 1. Target (no grad): a' ~ π_θ(s'), y = r + γ (1 - d) (min_j Q̄_j(s', a') - β_H log π(a'|s')).
@@ -119,8 +94,8 @@ double SacAgent::update_flops() const {
   const double actor = 2.0 * actor_->network()->multiply_adds();
   const double critics = 2.0 * (critic_->q1()->multiply_adds() + critic_->q2()->multiply_adds());
   const double n = static_cast<double>(options_.batch_size);
-  return n * (actor + critics)           // 1. actor and target critics on s'
-         + 3.0 * n * critics             // 2. critic step
+  return n * (actor + critics)                   // 1. actor and target critics on s'
+         + 3.0 * n * critics                     // 2. critic step
          + 3.0 * n * actor + 2.0 * n * critics;  // 3. actor step
 }
 

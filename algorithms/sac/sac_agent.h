@@ -1,8 +1,8 @@
 #pragma once
 
-#include <memory>
-
 #include <torch/torch.h>
+
+#include <memory>
 
 #include "policies/networks/twin_q_critic.h"
 #include "policies/off_policy_agent.h"
@@ -10,11 +10,11 @@
 namespace guidedrl {
 
 // SAC v2 with automatic entropy tuning (Haarnoja et al. 2018), registered as "sac".
+// SAC v2's defaults are OffPolicyOptions' own: lr 3e-4, γ 0.99, batch 256, 2 × 256 ReLU,
+// τ 0.005, log-std in [-20, 2], bootstrap on truncation.
 struct SacOptions {
-  OffPolicyOptions common = defaults();
+  OffPolicyOptions common;
 
-  // SAC v2's defaults: lr 3e-4, γ 0.99, batch 256, 2 × 256 ReLU, τ 0.005, bootstrap on truncation.
-  static OffPolicyOptions defaults();
   static SacOptions from_config(ConfigReader& block, int action_dim);
 };
 

@@ -1,8 +1,8 @@
 #include "envs/ground_motion/envelope.h"
 
-#include <cmath>
-
 #include <fmt/format.h>
+
+#include <cmath>
 
 namespace guidedrl {
 
@@ -24,8 +24,7 @@ double Envelope::at(double t) const {
 
 Envelope Envelope::from_config(ConfigReader& block) {
   Envelope e;
-  const std::string type =
-      block.string("type", "none", {"none", "trapezoid", "shinozuka_sato"});
+  const std::string type = block.string("type", "none", {"none", "trapezoid", "shinozuka_sato"});
   if (type == "trapezoid") {
     e.type = Type::kTrapezoid;
     e.t1 = block.number("t1", std::nullopt, Range::non_negative());

@@ -1,9 +1,9 @@
 #include "envs/ground_motion/ground_motion.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <filesystem>
-
-#include <fmt/format.h>
 
 #include "core/seeding.h"
 #include "envs/ground_motion/builtin_records.h"
@@ -37,8 +37,9 @@ enum class PerEpisode {
 
 PerEpisode read_per_episode(ConfigReader& block, const std::string& fallback) {
   const std::string mode = block.string("per_episode", fallback, {"fixed", "cycle", "random"});
-  return mode == "fixed" ? PerEpisode::kFixed
-                         : mode == "cycle" ? PerEpisode::kCycle : PerEpisode::kRandom;
+  return mode == "fixed"   ? PerEpisode::kFixed
+         : mode == "cycle" ? PerEpisode::kCycle
+                           : PerEpisode::kRandom;
 }
 
 Interpolation read_interpolation(ConfigReader& block) {
@@ -140,13 +141,13 @@ std::shared_ptr<const GroundMotionRecord> read_builtin(ConfigReader& block,
 
 std::shared_ptr<const GroundMotionRecord> read_file(ConfigReader& block, const std::string& path) {
   const std::string format_name = block.string("format", "auto", {"auto", "csv", "at2"});
-  std::optional<RecordFormat> format =
-      format_name == "csv"   ? RecordFormat::kCsv
-      : format_name == "at2" ? RecordFormat::kAt2
-                             : record_format_from_extension(path);
+  std::optional<RecordFormat> format = format_name == "csv"   ? RecordFormat::kCsv
+                                       : format_name == "at2" ? RecordFormat::kAt2
+                                                              : record_format_from_extension(path);
   if (!format) {
-    block.fail("path", "cannot tell the format from the extension (.csv or .at2); set format to "
-                       "\"csv\" or \"at2\"");
+    block.fail("path",
+               "cannot tell the format from the extension (.csv or .at2); set format to "
+               "\"csv\" or \"at2\"");
   }
   if (!std::filesystem::exists(path)) block.fail("path", "file not found: " + path);
   std::optional<double> dt;
@@ -204,10 +205,10 @@ std::unique_ptr<GroundMotionSource> make_list(ConfigReader& block, Interpolation
 std::unique_ptr<GroundMotionSource> make_ground_motion(ConfigReader& block) {
   const std::string type = block.string("type", "record", {"record", "kanai_tajimi", "list"});
   const Interpolation interpolation = read_interpolation(block);
-  std::unique_ptr<GroundMotionSource> source =
-      type == "record"         ? make_record(block, interpolation)
-      : type == "kanai_tajimi" ? make_generator(block, interpolation)
-                               : make_list(block, interpolation);
+  std::unique_ptr<GroundMotionSource> source = type == "record" ? make_record(block, interpolation)
+                                               : type == "kanai_tajimi"
+                                                   ? make_generator(block, interpolation)
+                                                   : make_list(block, interpolation);
   block.done();
   return source;
 }

@@ -40,10 +40,14 @@ class GroundMotionSource {
   virtual const KanaiTajimiGenerator* generator() const { return nullptr; }
 };
 
-// Builds the source described by an `env.ground_motion` block:
-//   type "record": one file or built-in (record_source.h),
-//   type "kanai_tajimi": a seeded generator (kanai_tajimi.h),
-//   type "list": `records`, a list of such blocks, drawn per episode by `per_episode`.
+// Builds the source described by an `env.ground_motion` block, by `type` (default "record"):
+//   "record": one file (CSV or PEER .AT2) or "builtin:NAME", optionally adjusted
+//             (record_adjustments.h);
+//   "kanai_tajimi": a seeded generator (kanai_tajimi.h), one realisation per episode;
+//   "list": `records`, a list of record and generator blocks.
+// `per_episode` ("fixed" | "cycle" | "random"; default "random" for a generator, "cycle" for a
+// list) picks each episode's realisation or list entry; `interpolation` ("linear" | "hold") is
+// set once per block.
 std::unique_ptr<GroundMotionSource> make_ground_motion(ConfigReader& block);
 
 }  // namespace guidedrl

@@ -1,9 +1,9 @@
 #include "envs/ground_motion/kanai_tajimi.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <random>
-
-#include <fmt/format.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
 namespace guidedrl {
@@ -24,7 +24,7 @@ class StandardNormal {
       has_spare_ = false;
       return spare_;
     }
-    constexpr double kUnit = 1.0 / 9007199254740992.0;  // 2^-53
+    constexpr double kUnit = 1.0 / 9007199254740992.0;                     // 2^-53
     const double u1 = static_cast<double>((engine_() >> 11) + 1) * kUnit;  // (0, 1]: log finite
     const double u2 = static_cast<double>(engine_() >> 11) * kUnit;
     const double radius = std::sqrt(-2.0 * std::log(u1));
@@ -87,8 +87,9 @@ KanaiTajimiOptions KanaiTajimiOptions::from_config(ConfigReader& block) {
   const bool has_s0 = block.has("s0"), has_pga = block.has("pga");
   if (has_s0 && has_pga) block.fail("pga", "set either s0 or pga for the intensity, not both");
   if (!has_s0 && !has_pga) {
-    block.fail("s0", "missing; set s0 (white-noise intensity [m^2/s^3], a number > 0) or pga "
-                     "(the peak ground acceleration of each realisation [m/s^2])");
+    block.fail("s0",
+               "missing; set s0 (white-noise intensity [m^2/s^3], a number > 0) or pga "
+               "(the peak ground acceleration of each realisation [m/s^2])");
   }
   if (has_pga) {
     o.pga = block.number("pga", std::nullopt, Range::positive());

@@ -1,9 +1,8 @@
 #pragma once
 
+#include <Eigen/Dense>
 #include <cstdint>
 #include <optional>
-
-#include <Eigen/Dense>
 
 #include "core/config.h"
 #include "envs/ground_motion/envelope.h"
@@ -12,8 +11,8 @@
 namespace guidedrl {
 
 // A Kanai-Tajimi ground motion, optionally high-passed by a Clough-Penzien filter:
-//   xf'' + 2 zeta_g omega_g xf' + omega_g^2 xf = -w(t),  a_KT = -(2 zeta_g omega_g xf' + omega_g^2 xf)
-//   y'' + 2 zeta_f omega_f y' + omega_f^2 y = a_KT,      ag = y''  (only with omega_f)
+//   xf'' + 2 zeta_g omega_g xf' + omega_g^2 xf = -w(t),  a_KT = -(2 zeta_g omega_g xf' + omega_g^2
+//   xf) y'' + 2 zeta_f omega_f y' + omega_f^2 y = a_KT,      ag = y''  (only with omega_f)
 // driven by white noise of two-sided intensity s0 (E[w(t) w(t + tau)] = 2 pi s0 delta(tau)), then
 // modulated by an envelope and, with `pga`, scaled to that peak.
 struct KanaiTajimiOptions {
@@ -65,7 +64,7 @@ class KanaiTajimiGenerator {
   size_t samples_;
   Eigen::MatrixXd phi_, qd_, p_;
   Eigen::MatrixXd noise_factor_, stationary_factor_;  // L with L L' = Qd, resp. P
-  Eigen::VectorXd output_;                             // ag = output_ . s
+  Eigen::VectorXd output_;                            // ag = output_ . s
 };
 
 }  // namespace guidedrl

@@ -1,8 +1,8 @@
 #include "envs/ground_motion/record_adjustments.h"
 
-#include <cmath>
-
 #include <fmt/format.h>
+
+#include <cmath>
 
 namespace guidedrl {
 
@@ -40,9 +40,10 @@ GroundMotionRecord RecordAdjustments::apply(const GroundMotionRecord& record,
     const long last =
         std::min(last_sample, static_cast<long>(std::floor(window->second / record.dt + 1e-9)));
     if (last - first < 1) {
-      block.fail("window", fmt::format("holds fewer than 2 samples of the record \"{}\" ({} s long, "
-                                       "dt = {} s)",
-                                       record.name, record.duration(), record.dt));
+      block.fail("window",
+                 fmt::format("holds fewer than 2 samples of the record \"{}\" ({} s long, "
+                             "dt = {} s)",
+                             record.name, record.duration(), record.dt));
     }
     out.accel.assign(record.accel.begin() + first, record.accel.begin() + last + 1);
   }

@@ -1,5 +1,7 @@
 #include "envs/ground_motion/record_io.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -9,8 +11,6 @@
 #include <mutex>
 #include <sstream>
 #include <tuple>
-
-#include <fmt/format.h>
 
 #include "core/error.h"
 
@@ -52,20 +52,22 @@ std::ifstream open_record(const std::string& path) {
 // Metres per second squared per unit of an AT2 header ("UNITS OF G").
 double at2_unit_scale(const std::string& path, const std::string& header) {
   static const std::vector<std::pair<std::string, double>> units = {
-      {"G", kStandardGravity}, {"CM/S/S", 0.01},   {"CM/S^2", 0.01}, {"CM/SEC/SEC", 0.01},
-      {"GAL", 0.01},           {"M/S/S", 1.0},     {"M/S^2", 1.0},   {"M/SEC/SEC", 1.0},
+      {"G", kStandardGravity}, {"CM/S/S", 0.01}, {"CM/S^2", 0.01}, {"CM/SEC/SEC", 0.01},
+      {"GAL", 0.01},           {"M/S/S", 1.0},   {"M/S^2", 1.0},   {"M/SEC/SEC", 1.0},
       {"MM/S/S", 0.001},       {"MM/S^2", 0.001}};
   std::string accepted;
   for (const auto& unit : units) accepted += (accepted.empty() ? "" : ", ") + unit.first;
   const std::string text = upper(header);
-  if (text.find("VELOCITY") != std::string::npos || text.find("DISPLACEMENT") != std::string::npos) {
+  if (text.find("VELOCITY") != std::string::npos ||
+      text.find("DISPLACEMENT") != std::string::npos) {
     throw InputError(fmt::format("{}:3: \"{}\" is not an acceleration record", path, header));
   }
   const size_t at = text.find("UNITS OF");
   if (at == std::string::npos) {
-    throw InputError(fmt::format("{}:3: \"{}\" names no units; expected \"... UNITS OF <unit>\" "
-                                 "with one of {}",
-                                 path, header, accepted));
+    throw InputError(
+        fmt::format("{}:3: \"{}\" names no units; expected \"... UNITS OF <unit>\" "
+                    "with one of {}",
+                    path, header, accepted));
   }
   std::istringstream rest(text.substr(at + 8));
   std::string unit;
@@ -74,8 +76,8 @@ double at2_unit_scale(const std::string& path, const std::string& header) {
   for (const auto& known : units) {
     if (known.first == unit) return known.second;
   }
-  throw InputError(fmt::format("{}:3: unknown unit \"{}\"; accepted units: {}", path, unit,
-                               accepted));
+  throw InputError(
+      fmt::format("{}:3: unknown unit \"{}\"; accepted units: {}", path, unit, accepted));
 }
 
 // NPTS and DT from the 4th header line, in the NGA-West2 layout "NPTS=   5372, DT=   .0100 SEC"
@@ -95,9 +97,10 @@ std::pair<long, double> at2_size(const std::string& path, const std::string& hea
     period = std::strtod(end, &end);
   }
   if (count < 2 || !(period > 0.0) || !std::isfinite(period)) {
-    throw InputError(fmt::format("{}:4: \"{}\": expected \"NPTS= n, DT= x SEC\" (or \"n x NPTS, "
-                                 "DT\") with n >= 2 and x > 0",
-                                 path, header));
+    throw InputError(
+        fmt::format("{}:4: \"{}\": expected \"NPTS= n, DT= x SEC\" (or \"n x NPTS, "
+                    "DT\") with n >= 2 and x > 0",
+                    path, header));
   }
   return {count, period};
 }
@@ -163,9 +166,10 @@ GroundMotionRecord read_csv_record(const std::string& path, std::optional<double
       }
     }
     if (dt && std::abs(*dt - record.dt) > 1e-6 * record.dt) {
-      throw InputError(fmt::format("{}: the time column has period {} s, but dt = {} s was given; "
-                                   "remove dt (it is for one-column records)",
-                                   path, record.dt, *dt));
+      throw InputError(
+          fmt::format("{}: the time column has period {} s, but dt = {} s was given; "
+                      "remove dt (it is for one-column records)",
+                      path, record.dt, *dt));
     }
   } else {
     if (!dt) {
@@ -181,7 +185,8 @@ GroundMotionRecord read_at2_record(const std::string& path) {
   std::string header[4];
   for (int i = 0; i < 4; ++i) {
     if (!std::getline(in, header[i])) {
-      throw InputError(fmt::format("{}: only {} lines; an AT2 record has a 4-line header", path, i));
+      throw InputError(
+          fmt::format("{}: only {} lines; an AT2 record has a 4-line header", path, i));
     }
     if (!header[i].empty() && header[i].back() == '\r') header[i].pop_back();
   }

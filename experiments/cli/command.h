@@ -1,10 +1,9 @@
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "core/config.h"
 #include "core/registry.h"
@@ -38,7 +37,7 @@ class CommandRegistry {
   std::vector<CommandSpec> commands_;
 };
 
-#define GUIDEDRL_REGISTER_COMMAND(...)                                                       \
+#define GUIDEDRL_REGISTER_COMMAND(...)                                              \
   static const bool GUIDEDRL_CONCAT(guidedrl_command_, __LINE__) [[maybe_unused]] = \
       ::guidedrl::CommandRegistry::instance().add(::guidedrl::CommandSpec{__VA_ARGS__})
 

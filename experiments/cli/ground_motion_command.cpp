@@ -2,9 +2,9 @@
 // ground-motion block (the schema of env.ground_motion), as CSV, with summary.json: per record its
 // PGA, RMS and seed; pooled over all, the sample variance and the averaged Welch PSD, next to the
 // analytical ones when the block is a generator.
-#include <cstdio>
-
 #include <fmt/format.h>
+
+#include <cstdio>
 
 #include "core/files.h"
 #include "core/registry.h"
@@ -22,6 +22,8 @@ using Records = std::vector<std::shared_ptr<const GroundMotionRecord>>;
 // Welch segment: at dt = 0.01 s a resolution of 2.5 rad/s, and over 200 records of 20 s a
 // scatter of about 2 % per frequency.
 constexpr int kMaxSegment = 256;
+constexpr int kAliases = 2000;  // images of S summed each side; the tail left is < 1e-3 of S
+constexpr double kPi = 3.14159265358979323846;
 
 std::string record_csv(const GroundMotionRecord& record) {
   fmt::memory_buffer out;
@@ -56,9 +58,18 @@ Json spectrum(const Records& records, const KanaiTajimiGenerator* generator) {
   const PowerSpectrum psd = welch_psd(records, segment);
   Json out = {{"segment_samples", segment}, {"omega", psd.omega}, {"estimate", psd.density}};
   if (generator) {
-    std::vector<double> analytical;
-    for (double omega : psd.omega) analytical.push_back(generator->psd(omega));
+    // The samples' own PSD is S folded into (-pi/dt, pi/dt): aliasing lifts it above S near the
+    // Nyquist frequency.
+    const double sampling = 2.0 * kPi / records.front()->dt;
+    std::vector<double> analytical, aliased;
+    for (double omega : psd.omega) {
+      analytical.push_back(generator->psd(omega));
+      double folded = 0.0;
+      for (int k = -kAliases; k <= kAliases; ++k) folded += generator->psd(omega + k * sampling);
+      aliased.push_back(folded);
+    }
     out["analytical"] = analytical;
+    out["analytical_aliased"] = aliased;
   }
   return out;
 }
@@ -107,13 +118,15 @@ int ground_motion(const std::string& config_file, const std::string& out, int co
 
   std::string versus;
   if (summary.contains("variance_relative_error")) {
-    versus = fmt::format(" (analytical {:.5g}, {:+.2f}%)", summary["analytical_variance"].get<double>(),
-                         100.0 * summary["variance_relative_error"].get<double>());
+    versus =
+        fmt::format(" (analytical {:.5g}, {:+.2f}%)", summary["analytical_variance"].get<double>(),
+                    100.0 * summary["variance_relative_error"].get<double>());
   }
-  std::printf("%s: %d record(s), dt %g s, %zu samples; sample variance %.5g m^2/s^4%s; mean PGA "
-              "%.4g m/s^2\n",
-              out.c_str(), count, records.front()->dt, records.front()->accel.size(), variance,
-              versus.c_str(), mean_pga);
+  std::printf(
+      "%s: %d record(s), dt %g s, %zu samples; sample variance %.5g m^2/s^4%s; mean PGA "
+      "%.4g m/s^2\n",
+      out.c_str(), count, records.front()->dt, records.front()->accel.size(), variance,
+      versus.c_str(), mean_pga);
   return 0;
 }
 
@@ -132,9 +145,7 @@ GUIDEDRL_REGISTER_COMMAND(
       app.add_option("--count", *count, "number of draws (episodes 0..N-1)")
           ->capture_default_str()
           ->check(CLI::PositiveNumber);
-      return [config, out, count, &common] {
-        return ground_motion(*config, *out, *count, common);
-      };
+      return [config, out, count, &common] { return ground_motion(*config, *out, *count, common); };
     });
 
 }  // namespace guidedrl

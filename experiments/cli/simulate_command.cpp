@@ -1,8 +1,8 @@
 // guidedrl simulate CONFIG --out DIR: one episode of the plant under its prior alone (no
 // learning), always together with the uncontrolled response on the same record.
-#include <cstdio>
-
 #include <fmt/format.h>
+
+#include <cstdio>
 
 #include "core/files.h"
 #include "experiments/cli/command.h"
@@ -14,8 +14,8 @@ namespace guidedrl {
 
 namespace {
 
-const std::vector<std::string> kTimeseriesColumns = {"time",       "x",     "v", "abs_acc",
-                                                     "ground_acc", "force"};
+const std::vector<std::string> kTimeseriesColumns = {"time",    "x",          "v",
+                                                     "abs_acc", "ground_acc", "force"};
 
 int simulate(const std::string& config_file, const std::string& out, const CommonOptions& common) {
   ConfigDocument doc = load_with_overrides(config_file, common);
@@ -43,7 +43,8 @@ int simulate(const std::string& config_file, const std::string& out, const Commo
 
   StagedDirectory staged(out);
   write_json_atomic(staged.path() + "/config.json", resolved_config(doc));
-  write_file_atomic(staged.path() + "/timeseries.csv", controlled_series.to_csv(kTimeseriesColumns));
+  write_file_atomic(staged.path() + "/timeseries.csv",
+                    controlled_series.to_csv(kTimeseriesColumns));
   write_file_atomic(staged.path() + "/timeseries_uncontrolled.csv",
                     uncontrolled_series.to_csv(kTimeseriesColumns));
   write_json_atomic(staged.path() + "/metrics.json", metrics);

@@ -33,13 +33,14 @@ torch::jit::Module script_deterministic_actor(const SquashedGaussianActorImpl& a
     module.register_parameter(fmt::format("bias{}", i), layers[i]->bias.detach().clone(), false);
     const std::string linear = fmt::format("torch.linear(x, self.weight{0}, self.bias{0})", i);
     const bool hidden = i + 1 < layers.size();
-    body += "    x = " + (hidden ? activation_source(actor.network()->activation(), linear) : linear) +
-            "\n";
+    body +=
+        "    x = " + (hidden ? activation_source(actor.network()->activation(), linear) : linear) +
+        "\n";
   }
-  module.define(fmt::format(
-      "def forward(self, observation: Tensor) -> Tensor:\n{}"
-      "    return torch.tanh(x[:, 0:{}]) * {}\n",
-      body, actor.action_dim(), action_scale));
+  module.define(
+      fmt::format("def forward(self, observation: Tensor) -> Tensor:\n{}"
+                  "    return torch.tanh(x[:, 0:{}]) * {}\n",
+                  body, actor.action_dim(), action_scale));
   module.eval();
   return module;
 }

@@ -1,8 +1,8 @@
 #pragma once
 
-#include <string>
-
 #include <torch/script.h>
+
+#include <string>
 
 #include "policies/networks/squashed_gaussian_actor.h"
 

@@ -23,17 +23,16 @@ void orthogonal_(torch::Tensor& weight, double gain, torch::Generator& generator
 
 MlpOptions MlpOptions::from_config(ConfigReader& block, const MlpOptions& defaults) {
   MlpOptions o;
-  const std::vector<double> widths = block.numbers(
-      "widths", std::vector<double>(defaults.widths.begin(), defaults.widths.end()), std::nullopt,
-      Range::at_least(1));
+  const std::vector<double> widths =
+      block.numbers("widths", std::vector<double>(defaults.widths.begin(), defaults.widths.end()),
+                    std::nullopt, Range::at_least(1));
   o.widths.clear();
   for (double w : widths) {
     if (std::floor(w) != w) block.fail("widths", "expected a list of positive integers");
     o.widths.push_back(static_cast<int64_t>(w));
   }
   if (o.widths.empty()) block.fail("widths", "expected at least one hidden layer width");
-  const std::string fallback =
-      kActivationNames[static_cast<size_t>(defaults.activation)];
+  const std::string fallback = kActivationNames[static_cast<size_t>(defaults.activation)];
   const std::string name = block.string("activation", fallback, kActivationNames);
   o.activation = static_cast<Activation>(
       std::find(kActivationNames.begin(), kActivationNames.end(), name) - kActivationNames.begin());
@@ -93,8 +92,8 @@ MlpImpl::MlpImpl(int64_t input_dim, const MlpOptions& options, int64_t output_di
   sizes.insert(sizes.end(), options.widths.begin(), options.widths.end());
   if (has_output_) sizes.push_back(output_dim);
   for (size_t i = 0; i + 1 < sizes.size(); ++i) {
-    layers_.push_back(register_module("linear" + std::to_string(i),
-                                      torch::nn::Linear(sizes[i], sizes[i + 1])));
+    layers_.push_back(
+        register_module("linear" + std::to_string(i), torch::nn::Linear(sizes[i], sizes[i + 1])));
   }
 }
 

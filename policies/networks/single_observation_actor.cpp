@@ -1,9 +1,8 @@
 #include "policies/networks/single_observation_actor.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Core>
 
 namespace guidedrl {
 

@@ -1,8 +1,8 @@
 #include "policies/networks/squashed_gaussian_actor.h"
 
-#include <cmath>
-
 #include <fmt/format.h>
+
+#include <cmath>
 
 namespace guidedrl {
 
@@ -40,9 +40,9 @@ SquashedGaussianActorImpl::SquashedGaussianActorImpl(int64_t observation_dim, in
 std::pair<torch::Tensor, torch::Tensor> SquashedGaussianActorImpl::distribution(
     const torch::Tensor& observation) {
   const torch::Tensor heads = network_->forward(observation);
-  return {heads.narrow(-1, 0, action_dim_),
-          heads.narrow(-1, action_dim_, action_dim_)
-              .clamp(options_.log_std_min, options_.log_std_max)};
+  return {
+      heads.narrow(-1, 0, action_dim_),
+      heads.narrow(-1, action_dim_, action_dim_).clamp(options_.log_std_min, options_.log_std_max)};
 }
 
 SquashedGaussianActorImpl::Sample SquashedGaussianActorImpl::sample(

@@ -1,0 +1,137 @@
+// guidedrl bench update: the time of one agent update against the GEMM-rate floor of its
+// arithmetic, and of one batch-1 action, in one thread, with the agent's default (paper) sizes.
+#include <ATen/CPUGeneratorImpl.h>
+#include <ATen/Parallel.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include "core/error.h"
+#include "experiments/cli/command.h"
+#include "policies/off_policy_agent.h"
+
+namespace guidedrl {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  return values[values.size() / 2];
+}
+
+double elapsed_seconds(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The single-thread rate of a 256³ matrix product, median over repetitions [GFLOP/s].
+double gemm_gflops() {
+  const torch::Tensor a = torch::randn({256, 256}), b = torch::randn({256, 256});
+  torch::Tensor c = torch::empty({256, 256});
+  for (int i = 0; i < 20; ++i) at::mm_out(c, a, b);
+  std::vector<double> seconds;
+  for (int r = 0; r < 30; ++r) {
+    const auto start = Clock::now();
+    for (int i = 0; i < 20; ++i) at::mm_out(c, a, b);
+    seconds.push_back(elapsed_seconds(start) / 20);
+  }
+  return 2.0 * 256 * 256 * 256 / median(seconds) / 1e9;
+}
+
+struct BenchUpdateArguments {
+  std::string agent = "lac";
+  int observation_dim = 16;  // the paper's guided observation
+  int updates = 40;
+  int warmup = 5;
+};
+
+int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) {
+  at::set_num_threads(1);
+  ConfigDocument doc;
+  doc.root = {{"agent", {{"type", args.agent}}}};
+  for (const auto& assignment : common.overrides) apply_override(doc.root, assignment);
+  doc.origin = std::make_shared<ConfigOrigin>(ConfigOrigin{"bench update", ""});
+  ConfigReader block = doc.reader("agent");
+  const AgentSpec spec{args.observation_dim, 1, 0};
+  std::unique_ptr<Agent> built = make_agent(block, spec);
+  auto* agent = dynamic_cast<OffPolicyAgent*>(built.get());
+  if (agent == nullptr) {
+    throw InputError("--agent " + args.agent +
+                     ": bench update needs an off-policy agent (lac, sac)");
+  }
+
+  // A replay buffer of random transitions, larger than the batch.
+  auto generator = at::make_generator<at::CPUGeneratorImpl>(1);
+  const int64_t transitions = std::max<int64_t>(4 * agent->options().batch_size, 2000);
+  std::vector<float> action(1);
+  for (int64_t i = 0; i < transitions; ++i) {
+    const torch::Tensor obs = torch::randn({args.observation_dim}, generator);
+    const torch::Tensor next = torch::randn({args.observation_dim}, generator);
+    agent->act(obs.data_ptr<float>(), false, action.data());
+    const double cost = obs.abs().mean().item<double>();
+    agent->observe({obs.data_ptr<float>(), action.data(), -cost, cost, next.data_ptr<float>(),
+                    false, i % 1000 == 999, true});
+  }
+
+  for (int i = 0; i < args.warmup; ++i) agent->update();
+  std::vector<double> update_ms;
+  for (int i = 0; i < args.updates; ++i) {
+    const auto start = Clock::now();
+    agent->update();
+    update_ms.push_back(1e3 * elapsed_seconds(start));
+  }
+
+  const torch::Tensor obs = torch::randn({args.observation_dim}, generator);
+  std::vector<double> action_us;
+  for (int r = 0; r < 20; ++r) {
+    const auto start = Clock::now();
+    for (int i = 0; i < 1000; ++i) agent->act(obs.data_ptr<float>(), false, action.data());
+    action_us.push_back(1e6 * elapsed_seconds(start) / 1000);
+  }
+
+  const double gflops = gemm_gflops();
+  const double gflop = agent->update_flops() / 1e9;
+  const double update = median(update_ms);
+  const double floor_ms = 1e3 * gflop / gflops;
+  const Json report = {
+      {"agent", args.agent},
+      {"batch_size", agent->options().batch_size},
+      {"actor_widths", agent->options().actor.network.widths},
+      {"critic_widths", agent->options().critic.widths},
+      {"observation_dim", args.observation_dim},
+      {"update_ms", update},
+      {"update_ms_min", *std::min_element(update_ms.begin(), update_ms.end())},
+      {"gflop_per_update", gflop},
+      {"flop_count",
+       "2*in*out per linear layer and sample forward; x3 where weight gradients are computed, "
+       "x2 through frozen critics (input gradients only)"},
+      {"gemm_gflops", gflops},
+      {"floor_ms", floor_ms},
+      {"efficiency", floor_ms / update},
+      {"action_us", median(action_us)},
+      {"threads", at::get_num_threads()}};
+  std::printf("%s\n", report.dump(2).c_str());
+  return 0;
+}
+
+}  // namespace
+
+GUIDEDRL_REGISTER_COMMAND(
+    "bench", "update", "agent update time vs the GEMM-rate floor, and batch-1 action time (JSON)",
+    [](CLI::App& app, const CommonOptions& common) -> std::function<int()> {
+      auto args = std::make_shared<BenchUpdateArguments>();
+      app.add_option("--agent", args->agent, "the algorithm")->check(CLI::IsMember({"lac", "sac"}));
+      app.add_option("--observation-dim", args->observation_dim,
+                     "observation size (16: guided paper plant, 12: unguided)")
+          ->check(CLI::PositiveNumber);
+      app.add_option("--updates", args->updates, "timed updates")->check(CLI::PositiveNumber);
+      app.add_option("--warmup", args->warmup, "untimed updates first")
+          ->check(CLI::NonNegativeNumber);
+      return [args, &common] { return bench_update(*args, common); };
+    });
+
+}  // namespace guidedrl

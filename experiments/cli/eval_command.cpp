@@ -1,0 +1,82 @@
+// guidedrl eval RUN_DIR --record FILE|builtin:NAME --out DIR: the best policy of a finished run,
+// with its baselines, on any other record (the files of eval/<record>/).
+#include <cstdio>
+#include <filesystem>
+
+#include "core/error.h"
+#include "core/files.h"
+#include "core/seeding.h"
+#include "experiments/cli/command.h"
+#include "experiments/evaluation.h"
+#include "experiments/run_metadata.h"
+
+namespace guidedrl {
+
+namespace {
+
+struct EvalArguments {
+  std::string run, record, out;
+  int steps = 0;  // 0: the run's env.steps
+};
+
+int evaluate_run(const EvalArguments& args, const CommonOptions& common) {
+  ConfigDocument doc = load_run_config(args.run);
+  for (const auto& assignment : common.overrides) apply_override(doc.root, assignment);
+  ConfigReader top = doc.top();
+  const uint64_t seed = static_cast<uint64_t>(top.integer("seed", 0, Range::non_negative()));
+  ControlledEnv controlled = build_controlled_env(top.child("env"), top.child("prior"));
+  const AgentSpec spec{controlled.env->observation_dim(), controlled.env->action_dim(),
+                       derive_seed(seed, "agent")};
+  ConfigReader agent_block = top.child("agent", false);
+  std::unique_ptr<Agent> agent = make_agent(agent_block, spec);
+  const std::string checkpoint = args.run + "/checkpoints/best/agent";
+  if (!std::filesystem::exists(checkpoint)) {
+    throw InputError(args.run + ": no best checkpoint (checkpoints/best); has the run evaluated?");
+  }
+  agent->load(checkpoint);
+
+  EvalRecord record;
+  Json ground_motion = {{"type", "record"}, {"path", args.record}};
+  ground_motion["interpolation"] =
+      doc.root["env"]["ground_motion"].value("interpolation", std::string("linear"));
+  record.ground_motion = ground_motion;
+  record.name = args.record;
+  if (args.steps > 0) record.steps = args.steps;
+  std::optional<Json> lqr;
+  const Json test = doc.root.value("test", Json::object());
+  if (test.contains("lqr_baseline")) {
+    lqr = test["lqr_baseline"];
+  } else if (doc.root["prior"].value("type", "zero") != "zero") {
+    lqr = doc.root["prior"];
+    (*lqr)["alpha"] = 1.0;
+  }
+  RecordEvaluator evaluator(
+      record, EvaluationBlocks{doc.root["env"], doc.root["prior"], lqr,
+                               std::make_shared<ConfigOrigin>(ConfigOrigin{"--record", ""})});
+  StagedDirectory staged(args.out);
+  const Json metrics = evaluator.evaluate(*agent, derive_seed(seed, "test"), staged.path());
+  staged.commit();
+  std::printf("%s: peak abs acc %.4g (uncontrolled %.4g), RMS abs acc %.4g (uncontrolled %.4g)\n",
+              args.out.c_str(), metrics["peak_abs_acceleration"].get<double>(),
+              metrics["uncontrolled"]["peak_abs_acceleration"].get<double>(),
+              metrics["rms_abs_acceleration"].get<double>(),
+              metrics["uncontrolled"]["rms_abs_acceleration"].get<double>());
+  return 0;
+}
+
+}  // namespace
+
+GUIDEDRL_REGISTER_COMMAND(
+    "", "eval", "evaluate the best policy of a run, with its baselines, on another record",
+    [](CLI::App& app, const CommonOptions& common) -> std::function<int()> {
+      auto args = std::make_shared<EvalArguments>();
+      app.add_option("run", args->run, "run directory of `guidedrl run`")->required();
+      app.add_option("--record", args->record, "record: CSV or AT2 file, or builtin:NAME")
+          ->required();
+      app.add_option("--out", args->out, "output directory (replaced)")->required();
+      app.add_option("--steps", args->steps, "episode length in control steps (default: the run's)")
+          ->check(CLI::PositiveNumber);
+      return [args, &common] { return evaluate_run(*args, common); };
+    });
+
+}  // namespace guidedrl

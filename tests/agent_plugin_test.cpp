@@ -1,0 +1,140 @@
+// A new algorithm and a new prior need no edit to core/ or experiments/: both are defined and
+// registered here, in the test, and run through the trainer from the same config as LAC.
+#include <torch/script.h>
+#include <torch/torch.h>
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+
+#include "agent_test_support.h"
+#include "core/agent.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "core/prior.h"
+#include "experiments/trainer.h"
+
+using namespace guidedrl;
+using namespace guidedrl::testing;
+
+namespace {
+
+int toy_updates = 0;
+
+// u = -gain · (newest absolute acceleration), the first observation entry. Learns nothing.
+class ToyAgent : public Agent {
+ public:
+  ToyAgent(double gain, const AgentSpec& spec) : gain_(gain), spec_(spec) {}
+
+  static std::unique_ptr<Agent> create(ConfigReader& block, const AgentSpec& spec) {
+    return std::make_unique<ToyAgent>(block.number("gain", 0.05, Range::non_negative()), spec);
+  }
+
+  void act(const float* observation, bool, float* action) override {
+    action[0] = static_cast<float>(-gain_ * observation[0]);
+  }
+  void observe(const Transition&) override { ++stored_; }
+  int64_t stored_transitions() const override { return stored_; }
+  UpdateStats update() override {
+    ++toy_updates;
+    return {{"toy_updates", static_cast<double>(toy_updates)}};
+  }
+  void save(const std::string& directory) const override {
+    std::filesystem::create_directories(directory);
+    write_json_atomic(directory + "/toy.json", Json{{"stored", stored_}});
+  }
+  void load(const std::string& directory) override {
+    stored_ = Json::parse(std::ifstream(directory + "/toy.json")).at("stored").get<int64_t>();
+  }
+  void export_policy(const std::string& path) const override {
+    torch::jit::Module module("Toy");
+    module.define(
+        "def forward(self, observation: Tensor) -> Tensor:\n"
+        "    return observation[:, 0:1] * " +
+        std::to_string(-gain_) + "\n");
+    module.save(path);
+  }
+
+ private:
+  double gain_;
+  AgentSpec spec_;
+  int64_t stored_ = 0;
+};
+
+// A damper on the measured velocity: force = -α · c · x'.
+class ToyDamper : public Prior {
+ public:
+  ToyDamper(double alpha, double damping) : alpha_(alpha), damping_(damping) {}
+  void act(const double* state, double* force) const override {
+    force[0] = -alpha_ * damping_ * state[1];
+  }
+  double alpha() const override { return alpha_; }
+
+ private:
+  double alpha_, damping_;
+};
+
+std::unique_ptr<Prior> create_damper(ConfigReader& block, const PriorContext&) {
+  const double alpha = block.number("alpha", 1.0, Range::closed(0.0, 1.0));
+  return std::make_unique<ToyDamper>(alpha, block.number("damping", 2.0, Range::non_negative()));
+}
+
+GUIDEDRL_REGISTER(AgentRegistry, "toy_agent", &ToyAgent::create);
+GUIDEDRL_REGISTER(PriorRegistry, "toy_damper", create_damper);
+
+// A run config as `guidedrl run` would load it from `directory`/test.json.
+ConfigDocument run_config(const std::string& directory, const Json& agent, const Json& prior) {
+  ConfigDocument doc = json_document("{}");
+  doc.origin = std::make_shared<ConfigOrigin>(ConfigOrigin{"test.json", directory});
+  doc.root = {
+      {"seed", 1},
+      {"env",
+       {{"type", "duffing"},
+        {"steps", 60},
+        {"ground_motion",
+         {{"type", "record"}, {"path", "builtin:paper_like_train"}, {"interpolation", "hold"}}}}},
+      {"prior", prior},
+      {"agent", agent},
+      {"train", {{"episodes", 2}, {"learning_starts", 20}, {"checkpoint_every", 1}}},
+      {"eval", {{"every", 1}}}};
+  return doc;
+}
+
+}  // namespace
+
+TEST_CASE("a toy agent and a toy prior registered in a test train through the trainer") {
+  const std::string dir = temporary_directory("plugin_toy");
+  ConfigDocument doc = run_config(dir, {{"type", "toy_agent"}, {"gain", 0.05}},
+                                  {{"type", "toy_damper"}, {"alpha", 0.5}});
+  toy_updates = 0;
+  Trainer trainer(std::move(doc), dir + "/run");
+  REQUIRE(trainer.run(false) == 0);
+  // 2 episodes of 60 steps; updates once more than 20 transitions are stored.
+  CHECK(toy_updates == 120 - 20);
+  CHECK(std::filesystem::exists(dir + "/run/checkpoints/last/agent/toy.json"));
+  const Json config = Json::parse(std::ifstream(dir + "/run/config.json"));
+  CHECK(config["agent"]["gain"] == 0.05);
+  CHECK(config["prior"]["damping"] == 2.0);  // the toy prior's default, echoed
+
+  torch::jit::Module policy = torch::jit::load(dir + "/run/policy.ts.pt");
+  const torch::Tensor obs = torch::randn({5, 16});
+  const torch::Tensor action = policy.forward({obs}).toTensor();
+  CHECK(torch::allclose(action, -0.05 * obs.narrow(1, 0, 1)));
+}
+
+TEST_CASE("the trainer builds LAC from the same config path, and rejects a toy's typo") {
+  const std::string dir = temporary_directory("plugin_lac");
+  const Json lac = {{"type", "lac"},
+                    {"batch_size", 16},
+                    {"actor", {{"widths", {16, 16}}}},
+                    {"critic", {{"widths", {16, 16}}}}};
+  Trainer trainer(run_config(dir, lac, {{"type", "toy_damper"}, {"alpha", 0.5}}), dir + "/run");
+  REQUIRE(trainer.run(false) == 0);
+  CHECK(std::filesystem::exists(dir + "/run/checkpoints/last/agent/agent.pt"));
+
+  CHECK_THROWS_WITH(
+      Trainer(run_config(dir, {{"type", "toy_agent"}, {"gian", 1}}, {{"type", "toy_damper"}}),
+              dir + "/typo"),
+      Catch::StartsWith("test.json: agent.gian: unknown key; did you mean "
+                        "\"agent.gain\"?"));
+}
