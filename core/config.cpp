@@ -210,6 +210,24 @@ std::vector<double> ConfigReader::numbers(const std::string& key,
   return out;
 }
 
+std::vector<std::string> ConfigReader::strings(const std::string& key,
+                                               std::optional<std::vector<std::string>> fallback) {
+  read_.insert(key);
+  const Json* value = find(key);
+  if (value == nullptr) {
+    if (!fallback) fail(key, "missing; expected a list of strings");
+    (*object_)[key] = *fallback;
+    return *fallback;
+  }
+  if (!value->is_array()) fail(key, "expected a list of strings");
+  std::vector<std::string> out;
+  for (const auto& item : *value) {
+    if (!item.is_string()) fail(key, "expected a list of strings");
+    out.push_back(item.get<std::string>());
+  }
+  return out;
+}
+
 std::vector<std::vector<double>> ConfigReader::matrix(const std::string& key) {
   read_.insert(key);
   const Json* value = find(key);
@@ -278,7 +296,9 @@ ConfigReader ConfigDocument::reader(const std::string& key) {
 
 ConfigReader ConfigDocument::top() { return ConfigReader(&root, "", origin); }
 
-ConfigDocument load_config(const std::string& file) {
+namespace {
+
+ConfigDocument load_config_file(const std::string& file, int depth) {
   std::ifstream in(file);
   if (!in) throw InputError(file + ": cannot open config file");
   std::stringstream text;
@@ -296,12 +316,82 @@ ConfigDocument load_config(const std::string& file) {
     throw InputError(fmt::format("{}:{}:{}: invalid JSON", file, line, column));
   }
   if (!doc.root.is_object()) throw InputError(file + ": expected a JSON object at the top level");
+  const size_t last_slash = file.find_last_of('/');
+  const std::string file_directory =
+      last_slash == std::string::npos ? "." : file.substr(0, last_slash);
+  if (doc.root.contains("extends")) {
+    const Json& base_name = doc.root["extends"];
+    if (!base_name.is_string() || base_name.get<std::string>().empty()) {
+      throw InputError(fmt::format("{}: extends = {}: expected the path of a base config", file,
+                                   base_name.dump()));
+    }
+    if (depth >= 8)
+      throw InputError(fmt::format("{}: extends: more than 8 levels (a cycle?)", file));
+    std::string base_file = expand_environment(base_name.get<std::string>(), file + ": extends");
+    if (base_file.front() != '/') base_file = file_directory + "/" + base_file;
+    Json merged = load_config_file(base_file, depth + 1).root;
+    doc.root.erase("extends");
+    merged.merge_patch(doc.root);  // objects merge key by key; lists and values replace
+    doc.root = std::move(merged);
+  }
   auto origin = std::make_shared<ConfigOrigin>();
   origin->file = file;
-  const size_t slash = file.find_last_of('/');
-  origin->directory = slash == std::string::npos ? "." : file.substr(0, slash);
+  origin->directory = file_directory;
+  // A written config (a run's or a sweep point's) carries the directory its relative paths were
+  // written against; the rest of that block describes the writer and is not input.
+  if (doc.root.contains("guidedrl")) {
+    const Json meta = doc.root["guidedrl"];
+    if (meta.is_object() && meta.contains("config_directory") &&
+        meta["config_directory"].is_string()) {
+      origin->directory = meta["config_directory"].get<std::string>();
+    }
+    doc.root.erase("guidedrl");
+  }
   doc.origin = origin;
   return doc;
+}
+
+}  // namespace
+
+ConfigDocument load_config(const std::string& file) { return load_config_file(file, 0); }
+
+void set_at_path(Json& root, const std::string& path, Json value, const std::string& where) {
+  Json* node = &root;
+  std::stringstream segments(path);
+  std::string segment, walked;
+  std::vector<std::string> parts;
+  while (std::getline(segments, segment, '.')) parts.push_back(segment);
+  if (parts.empty() || path.back() == '.') {
+    throw InputError(fmt::format("{}: empty path segment in '{}'", where, path));
+  }
+  for (const std::string& part : parts) {
+    walked += (walked.empty() ? "" : ".") + part;
+    if (part.empty()) throw InputError(fmt::format("{}: empty path segment in '{}'", where, path));
+    if (node->is_array()) {
+      char* end = nullptr;
+      const long index = std::strtol(part.c_str(), &end, 10);
+      if (*end != '\0' || index < 0 || static_cast<size_t>(index) >= node->size()) {
+        throw InputError(fmt::format("{}: {} is a list of {} items; expected an index", where,
+                                     walked, node->size()));
+      }
+      node = &(*node)[static_cast<size_t>(index)];
+    } else {
+      if (node->is_null()) *node = Json::object();
+      if (!node->is_object()) {
+        throw InputError(fmt::format("{}: {} is not an object", where, walked));
+      }
+      node = &(*node)[part];
+    }
+  }
+  *node = std::move(value);
+}
+
+Json parse_value(const std::string& text) {
+  try {
+    return Json::parse(text);
+  } catch (const Json::parse_error&) {
+    return text;  // bare words are strings: --set agent.type=sac
+  }
 }
 
 void apply_override(Json& root, const std::string& assignment, const std::string& flag) {
@@ -310,40 +400,8 @@ void apply_override(Json& root, const std::string& assignment, const std::string
     throw InputError(
         fmt::format("{} {}: expected path.to.key=VALUE (VALUE as JSON)", flag, assignment));
   }
-  const std::string path = assignment.substr(0, eq);
-  const std::string text = assignment.substr(eq + 1);
-  Json value;
-  try {
-    value = Json::parse(text);
-  } catch (const Json::parse_error&) {
-    value = text;  // bare words are strings: --set agent.type=sac
-  }
-  Json* node = &root;
-  std::stringstream segments(path);
-  std::string segment, walked;
-  std::vector<std::string> parts;
-  while (std::getline(segments, segment, '.')) parts.push_back(segment);
-  for (size_t i = 0; i < parts.size(); ++i) {
-    const std::string& part = parts[i];
-    walked += (walked.empty() ? "" : ".") + part;
-    if (part.empty()) throw InputError(fmt::format("{} {}: empty path segment", flag, assignment));
-    if (node->is_array()) {
-      char* end = nullptr;
-      const long index = std::strtol(part.c_str(), &end, 10);
-      if (*end != '\0' || index < 0 || static_cast<size_t>(index) >= node->size()) {
-        throw InputError(fmt::format("{} {}: {} is a list of {} items; expected an index", flag,
-                                     assignment, walked, node->size()));
-      }
-      node = &(*node)[static_cast<size_t>(index)];
-    } else {
-      if (node->is_null()) *node = Json::object();
-      if (!node->is_object()) {
-        throw InputError(fmt::format("{} {}: {} is not an object", flag, assignment, walked));
-      }
-      node = &(*node)[part];
-    }
-  }
-  *node = value;
+  set_at_path(root, assignment.substr(0, eq), parse_value(assignment.substr(eq + 1)),
+              flag + " " + assignment);
 }
 
 }  // namespace guidedrl

@@ -56,6 +56,9 @@ class ConfigReader {
   std::vector<double> numbers(const std::string& key,
                               std::optional<std::vector<double>> fallback = std::nullopt,
                               std::optional<size_t> size = std::nullopt, Range range = {});
+  // A list of strings.
+  std::vector<std::string> strings(const std::string& key,
+                                   std::optional<std::vector<std::string>> fallback = std::nullopt);
   // A matrix as a list of rows.
   std::vector<std::vector<double>> matrix(const std::string& key);
   // A file path: ${VAR} expanded, relative paths resolved against the config's directory.
@@ -100,8 +103,19 @@ struct ConfigDocument {
   ConfigReader top();                           // reader over the whole document
 };
 
-// Reads a JSON file (InputError with line/column on a syntax error).
+// Reads a JSON file (InputError with line/column on a syntax error). A top-level "guidedrl" block
+// (written by runs and sweeps) is removed; its "config_directory" replaces the file's directory
+// as the base of relative paths. A top-level "extends": "base.json" (relative to this file) loads
+// that config first and merges this one over it (JSON merge patch: objects merge key by key,
+// lists and values replace, null deletes).
 ConfigDocument load_config(const std::string& file);
+
+// Sets the value at a dotted path ("agent.hidden.0"), creating objects on the way. `where`
+// prefixes error messages (e.g. the flag and its argument).
+void set_at_path(Json& root, const std::string& path, Json value, const std::string& where);
+
+// A command-line value: JSON when it parses as JSON, else the text as a string.
+Json parse_value(const std::string& text);
 
 // Applies one "--set path.to.key=JSON" override (the value parses as JSON, or is taken as a
 // string when it does not). `flag` names the flag in messages.

@@ -20,6 +20,15 @@ struct StepInfo {
   std::vector<double> signals;
 };
 
+// The plant linearised about rest in the prior's state coordinates: x' = A x + B u, with u held
+// over each control period. Lets tools judge a linear prior's true closed loop.
+struct LinearModel {
+  int state_dim = 0, force_dim = 0;
+  std::vector<double> A;  // state_dim x state_dim, row-major
+  std::vector<double> B;  // state_dim x force_dim, row-major
+  double control_period = 0.0;
+};
+
 struct Step {
   std::vector<float> observation;
   double reward = 0.0;
@@ -54,6 +63,8 @@ class Env {
   virtual Json episode_info() const { return Json::object(); }
   // The prior that guides this env's actions, or nullptr.
   virtual const Prior* prior() const { return nullptr; }
+  // The linearised plant, when the env has one.
+  virtual std::optional<LinearModel> linearization() const { return std::nullopt; }
 };
 
 using EnvRegistry = Registry<Env, std::shared_ptr<const Prior>>;

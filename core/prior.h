@@ -1,6 +1,7 @@
 #pragma once
 
 #include <memory>
+#include <vector>
 
 #include "core/config.h"
 #include "core/registry.h"
@@ -28,6 +29,9 @@ class Prior {
   virtual bool is_zero() const { return false; }
   // Design facts to report (gain, residual, ...), as JSON.
   virtual Json describe() const { return Json::object(); }
+  // K (force_dim x state_dim, row-major, α included) when the prior is the linear state feedback
+  // force = -K state; empty otherwise.
+  virtual std::vector<double> linear_gain() const { return {}; }
 };
 
 using PriorRegistry = Registry<Prior, const PriorContext&>;

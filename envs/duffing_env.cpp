@@ -148,6 +148,17 @@ const Step& DuffingEnv::step(const float* action) {
 
 std::string DuffingEnv::episode_label() const { return track_.record().name; }
 
+std::optional<LinearModel> DuffingEnv::linearization() const {
+  const DuffingParameters& p = options_.plant;
+  LinearModel model;
+  model.state_dim = 2;
+  model.force_dim = 1;
+  model.A = {0.0, 1.0, -p.stiffness / p.mass, -p.damping / p.mass};
+  model.B = {0.0, 1.0 / p.mass};
+  model.control_period = options_.dt;
+  return model;
+}
+
 Json DuffingEnv::episode_info() const {
   const GroundMotionRecord& record = track_.record();
   const double episode_duration = options_.steps * options_.dt;

@@ -44,6 +44,8 @@ class DuffingEnv : public Env {
   const std::vector<double>& reset_signals() const override { return reset_signals_; }
   std::string episode_label() const override;
   Json episode_info() const override;
+  // Linear part about rest (the cubic term vanishes there), in the prior's state [x, x'].
+  std::optional<LinearModel> linearization() const override;
   const Prior* prior() const override { return controller_.prior(); }
 
   const DuffingEnvOptions& options() const { return options_; }

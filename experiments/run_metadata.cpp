@@ -48,13 +48,7 @@ ConfigDocument load_run_config(const std::string& run_directory) {
   if (!std::filesystem::exists(file)) {
     throw InputError(run_directory + ": not a run directory (no config.json)");
   }
-  ConfigDocument doc = load_config(file);
-  const Json meta = doc.root.value("guidedrl", Json::object());
-  doc.root.erase("guidedrl");
-  auto origin = std::make_shared<ConfigOrigin>(*doc.origin);
-  origin->directory = meta.value("config_directory", origin->directory);
-  doc.origin = origin;
-  return doc;
+  return load_config(file);
 }
 
 }  // namespace guidedrl

@@ -327,6 +327,7 @@ void Trainer::write_training_series(int episode, const Timeseries& series,
 Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
   Json summary = {{"status", to_string(status)}};
   if (!reason.empty()) summary["reason"] = reason;
+  const double wall_seconds = state_->elapsed();  // before loading "best" rewinds the state
   const auto& episodes = state_->episodes;
   double max_peak = 0, max_rms = 0;
   int exceeded = 0;
@@ -373,7 +374,7 @@ Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
     }
     summary["test"] = test;
   }
-  summary["wall_seconds"] = state_->elapsed();
+  summary["wall_seconds"] = wall_seconds;
   return summary;
 }
 
@@ -386,7 +387,10 @@ int Trainer::run(bool resume) {
                     directory_));
   }
   bool resumed = false;
-  if (resume && fs::exists(directory_ + "/config.json")) {
+  // Only a run that got as far as a checkpoint or a summary has anything to resume; a directory
+  // holding just a config (a sweep point not yet started) starts fresh.
+  const bool started = fs::exists(summary_path) || fs::exists(directory_ + "/checkpoints/last");
+  if (resume && started && fs::exists(directory_ + "/config.json")) {
     Json saved = Json::parse(std::ifstream(directory_ + "/config.json"));
     Json current = resolved_config(doc_);
     saved.erase("guidedrl");

@@ -52,6 +52,9 @@ class LqrPrior : public Prior {
   }
   double alpha() const override { return options_.alpha; }
   Json describe() const override { return describe_lqr_design(options_, design_); }
+  std::vector<double> linear_gain() const override {
+    return {options_.alpha * design_.gain(0), options_.alpha * design_.gain(1)};
+  }
 
  private:
   LqrPriorOptions options_;

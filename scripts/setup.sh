@@ -4,6 +4,7 @@
 #   scripts/setup.sh            packages + build
 #   scripts/setup.sh --deps     packages only
 #   GUIDEDRL_PEER=1 ...         also python3-torch, for scripts/bench_peer.py
+#   GUIDEDRL_SLURM=1 ...        also Slurm and munge, for the opt-in `ctest -L slurm` test
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -14,6 +15,7 @@ packages=(
   python3 python3-matplotlib python3-numpy
 )
 [[ "${GUIDEDRL_PEER:-0}" == 1 ]] && packages+=(python3-torch)
+[[ "${GUIDEDRL_SLURM:-0}" == 1 ]] && packages+=(slurmctld slurmd slurm-client munge)
 
 missing=()
 for p in "${packages[@]}"; do

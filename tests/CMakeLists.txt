@@ -19,3 +19,9 @@ foreach(source ${test_sources})
   add_dependencies(${name} guidedrl)
   catch_discover_tests(${name} PROPERTIES TIMEOUT 300)
 endforeach()
+
+# Opt-in: `guidedrl sweep --executor slurm --submit` on a throwaway single-node Slurm
+# (scripts/slurm_local.sh; GUIDEDRL_SLURM=1 scripts/setup.sh installs it). Skips without slurmctld.
+# scripts/test.sh excludes it (-LE slurm); run it with `ctest --test-dir build -L slurm`.
+add_test(NAME slurm_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_sweep_test.sh $<TARGET_FILE:guidedrl>)
+set_tests_properties(slurm_sweep PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 400)

@@ -1,42 +1,16 @@
 // `guidedrl run` end to end on tiny networks and short episodes: the run directory, faults
 // (NaN, SIGTERM) and --resume.
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <sstream>
 
 #include "test_support.h"
+#include "tiny_run_config.h"
 
 using namespace guidedrl;
 using namespace guidedrl::testing;
 
 namespace {
-
-Json tiny_config(int episodes) {
-  return {{"seed", 3},
-          {"env",
-           {{"type", "duffing"},
-            {"steps", 100},
-            {"ground_motion",
-             {{"type", "record"}, {"path", "builtin:paper_like_train"}, {"interpolation", "hold"}}}}},
-          {"prior",
-           {{"type", "lqr"},
-            {"alpha", 0.5},
-            {"assumed_model", {{"mass", 1.6}, {"damping", -0.5}, {"stiffness", 181.0}}}}},
-          {"agent",
-           {{"type", "lac"},
-            {"batch_size", 16},
-            {"actor", {{"widths", {16, 16}}}},
-            {"critic", {{"widths", {16, 16}}}}}},
-          {"train", {{"episodes", episodes}, {"learning_starts", 50}, {"checkpoint_every", 2}}},
-          {"eval", {{"every", 2}}},
-          {"test",
-           {{"records",
-             {{{"name", "test"},
-               {"type", "record"},
-               {"path", "builtin:paper_like_test"},
-               {"interpolation", "hold"}}}}}}};
-}
 
 std::vector<std::string> header_of(const std::string& csv_path, int skip = 0) {
   std::istringstream in(read_text(csv_path));
@@ -60,7 +34,8 @@ Json deterministic_part(Json summary) {
 TEST_CASE("a run directory holds every file and column, summary.json written last") {
   TempDir dir;
   write_text(dir.file("config.json"), tiny_config(4).dump());
-  const CommandResult r = run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
+  const CommandResult r =
+      run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
   INFO(r.err);
   REQUIRE(r.status == 0);
   const std::string run = dir.file("run");
@@ -112,7 +87,8 @@ TEST_CASE("an injected NaN stops the run as diverged, saying where") {
   Json config = tiny_config(4);
   config["train"]["inject_nan_at_step"] = 180;
   write_text(dir.file("config.json"), config.dump());
-  const CommandResult r = run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
+  const CommandResult r =
+      run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
   CHECK(r.status == 3);
   const Json summary = read_json(dir.file("run/summary.json"));
   CHECK(summary["status"] == "diverged");
@@ -120,7 +96,8 @@ TEST_CASE("an injected NaN stops the run as diverged, saying where") {
   CHECK(summary["training"]["episodes"] == 1);
 }
 
-TEST_CASE("SIGTERM saves and reports interrupted, and --resume ends where an uninterrupted run does") {
+TEST_CASE(
+    "SIGTERM saves and reports interrupted, and --resume ends where an uninterrupted run does") {
   TempDir dir;
   write_text(dir.file("config.json"), tiny_config(8).dump());
   const std::string config = dir.file("config.json");
@@ -131,16 +108,11 @@ TEST_CASE("SIGTERM saves and reports interrupted, and --resume ends where an uni
   // Start, wait for the second episode's row, check there is no summary yet, then SIGTERM.
   const std::string run = dir.file("interrupted");
   const std::string script =
-      std::string(GUIDEDRL_BINARY) + " run " + config + " --out " + run + " >/dev/null 2>&1 & pid=$!; " +
-      "while [ \"$(wc -l < " + run + "/progress.csv 2>/dev/null || echo 0)\" -lt 3 ]; do sleep 0.02; done; " +
-      "if [ -e " + run + "/summary.json ]; then echo early; fi; " +
-      "kill -TERM $pid; wait $pid; echo $?";
-  FILE* pipe = ::popen(script.c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  char buffer[256] = {0};
-  std::string output;
-  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
-  ::pclose(pipe);
+      std::string(GUIDEDRL_BINARY) + " run " + config + " --out " + run +
+      " >/dev/null 2>&1 & pid=$!; " + "while [ \"$(wc -l < " + run +
+      "/progress.csv 2>/dev/null || echo 0)\" -lt 3 ]; do sleep 0.02; done; " + "if [ -e " + run +
+      "/summary.json ]; then echo early; fi; " + "kill -TERM $pid; wait $pid; echo $?";
+  const std::string output = shell_output(script);
   CHECK(output.find("early") == std::string::npos);
   CHECK(output == "130\n");
   const Json interrupted = read_json(run + "/summary.json");

@@ -69,6 +69,17 @@ struct CommandResult {
   std::string err;  // stderr
 };
 
+// What a shell script prints on stdout (for tests that drive a process in the background).
+inline std::string shell_output(const std::string& script) {
+  FILE* pipe = ::popen(script.c_str(), "r");
+  if (pipe == nullptr) return "";
+  char buffer[256] = {0};
+  std::string output;
+  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
+  ::pclose(pipe);
+  return output;
+}
+
 // Runs `guidedrl ARGS` through the shell (ARGS already quoted as needed), with optional
 // environment assignments prefixed ("VAR=value ").
 inline CommandResult run_guidedrl(const std::string& args, const std::string& environment = "") {
