@@ -17,6 +17,7 @@
 #include "core/progress.h"
 #include "core/seeding.h"
 #include "experiments/run_metadata.h"
+#include "experiments/time_split.h"
 
 namespace guidedrl {
 
@@ -81,6 +82,7 @@ struct Trainer::State {
   int best_episode = 0;
   double wall_seconds = 0;  // of earlier sessions of this run
   std::vector<EpisodeRecord> episodes;
+  TimeSplit time_split;
   std::chrono::steady_clock::time_point session_start = std::chrono::steady_clock::now();
 
   double elapsed() const {
@@ -97,7 +99,8 @@ struct Trainer::State {
             {"best_eval_cost", best_eval_cost},
             {"best_episode", best_episode},
             {"wall_seconds", elapsed()},
-            {"episodes", peaks}};
+            {"episodes", peaks},
+            {"time_split", time_split.to_json(env_steps, updates)}};
   }
 
   void from_json(const Json& j) {
@@ -110,6 +113,7 @@ struct Trainer::State {
     wall_seconds = j.at("wall_seconds");
     episodes.clear();
     for (const auto& e : j.at("episodes")) episodes.push_back({e[0], e[1], e[2]});
+    time_split.from_json(j.value("time_split", Json::object()));
     session_start = std::chrono::steady_clock::now();
   }
 };
@@ -132,6 +136,7 @@ Trainer::Trainer(ConfigDocument doc, std::string run_directory)
                        derive_seed(seed_, "agent")};
   ConfigReader agent = top.child("agent", false);
   agent_ = make_agent(agent, spec);
+  held_ = HeldTransitions(spec.observation_dim, spec.action_dim);
   accept_run_sections(top);
   top.done();
 
@@ -194,22 +199,23 @@ void Trainer::train_episode(int episode) {
                                                  keep_series ? &uncontrolled_series : nullptr);
   if (keep_series) series.names = env.signal_names();
 
-  // Transitions held back until the episode ends (train.store = "episode_end").
-  struct Held {
-    std::vector<float> observation, action, next_observation;
-    double cost;
-    bool terminated, truncated;
-  };
-  std::vector<Held> held;
+  held_.clear();
 
   ResponseAccumulator response(env.signal_names());
   std::map<std::string, double> stat_sums;
   long updates = 0;
   double total_cost = 0;
   const int steps = env.max_episode_steps();
+  TimeSplit& time = state_->time_split;
   for (int k = 0; k < steps; ++k) {
-    agent_->act(observation.data(), false, action.data());
-    const Step& step = env.step(action.data());
+    {
+      ScopedTimer timer(time.action);
+      agent_->act(observation.data(), false, action.data());
+    }
+    const Step& step = [&]() -> const Step& {
+      ScopedTimer timer(time.env);
+      return env.step(action.data());
+    }();
     ++state_->env_steps;
     double cost = step.info.cost;
     if (train_.inject_nan_at_step && state_->env_steps == *train_.inject_nan_at_step) {
@@ -230,10 +236,10 @@ void Trainer::train_episode(int episode) {
     if (train_.store == "step") {
       agent_->observe(transition);
     } else {
-      held.push_back(
-          {observation, action, step.observation, cost, step.terminated, step.truncated});
+      held_.push_back(transition);
     }
     if (agent_->stored_transitions() > train_.learning_starts) {
+      ScopedTimer timer(time.update);
       for (int u = 0; u < train_.updates_per_step; ++u) {
         const UpdateStats stats = agent_->update();
         ++updates;
@@ -253,10 +259,7 @@ void Trainer::train_episode(int episode) {
     }
     observation = step.observation;
   }
-  for (const Held& h : held) {
-    agent_->observe(Transition{h.observation.data(), h.action.data(), -h.cost, h.cost,
-                               h.next_observation.data(), h.terminated, h.truncated});
-  }
+  for (size_t i = 0; i < held_.size(); ++i) agent_->observe(held_.get(i));
   state_->updates += updates;
   if (keep_series) write_training_series(episode, series, uncontrolled_series);
 
@@ -327,7 +330,9 @@ void Trainer::write_training_series(int episode, const Timeseries& series,
 Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
   Json summary = {{"status", to_string(status)}};
   if (!reason.empty()) summary["reason"] = reason;
-  const double wall_seconds = state_->elapsed();  // before loading "best" rewinds the state
+  // Taken before loading "best" rewinds the state.
+  const double wall_seconds = state_->elapsed();
+  const Json timing = state_->time_split.to_json(state_->env_steps, state_->updates);
   const auto& episodes = state_->episodes;
   double max_peak = 0, max_rms = 0;
   int exceeded = 0;
@@ -374,6 +379,7 @@ Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
     }
     summary["test"] = test;
   }
+  summary["timing"] = timing;
   summary["wall_seconds"] = wall_seconds;
   return summary;
 }
@@ -433,7 +439,10 @@ int Trainer::run(bool resume) {
     for (int episode = state_->episodes_done + 1; episode <= train_.episodes; ++episode) {
       const long steps_before = state_->env_steps;
       const double time_before = state_->elapsed();
-      train_episode(episode);
+      {
+        ScopedTimer timer(state_->time_split.episodes);
+        train_episode(episode);
+      }
       const double rate =
           (state_->env_steps - steps_before) / std::max(1e-9, state_->elapsed() - time_before);
       const auto& last = state_->episodes.back();

@@ -9,6 +9,7 @@
 #include "experiments/csv_log.h"
 #include "experiments/env_setup.h"
 #include "experiments/evaluation.h"
+#include "experiments/held_transitions.h"
 #include "experiments/run_options.h"
 
 namespace guidedrl {
@@ -56,6 +57,7 @@ class Trainer {
   std::unique_ptr<State> state_;
   std::unique_ptr<CsvLog> progress_;
   std::unique_ptr<CsvLog> monitor_;
+  HeldTransitions held_{0, 0};
 };
 
 }  // namespace guidedrl

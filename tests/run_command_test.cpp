@@ -23,9 +23,11 @@ std::vector<std::string> header_of(const std::string& csv_path, int skip = 0) {
   return columns;
 }
 
-// Summary without wall-clock fields: what must be identical between equivalent runs.
+// Summary without its wall-clock fields (wall_seconds, timing): what must be identical between
+// equivalent runs.
 Json deterministic_part(Json summary) {
   summary.erase("wall_seconds");
+  summary.erase("timing");
   return summary;
 }
 

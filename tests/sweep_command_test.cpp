@@ -21,7 +21,8 @@ Json tiny_sweep() {
   return config;
 }
 
-// results.csv without its wall-clock columns: what must match between equivalent sweeps.
+// results.csv without its wall-clock columns (wall_seconds, timing.*): what must match between
+// equivalent sweeps.
 std::string deterministic_results(const std::string& path) {
   std::istringstream in(read_text(path));
   std::string line, out;
@@ -31,7 +32,9 @@ std::string deterministic_results(const std::string& path) {
     std::istringstream row(line);
     for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
     if (keep.empty()) {
-      for (const auto& c : cells) keep.push_back(c.find("wall_seconds") == std::string::npos);
+      for (const auto& c : cells) {
+        keep.push_back(c.find("wall_seconds") == std::string::npos && c.rfind("timing.", 0) != 0);
+      }
     }
     for (size_t i = 0; i < cells.size() && i < keep.size(); ++i) {
       if (keep[i]) out += cells[i] + ",";

@@ -86,12 +86,19 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
   }
 
   const torch::Tensor obs = torch::randn({args.observation_dim}, generator);
-  std::vector<double> action_us;
-  for (int r = 0; r < 20; ++r) {
-    const auto start = Clock::now();
-    for (int i = 0; i < 1000; ++i) agent->act(obs.data_ptr<float>(), false, action.data());
-    action_us.push_back(1e6 * elapsed_seconds(start) / 1000);
-  }
+  // Median per-call time of 20 rounds of 1000 batch-1 actions.
+  const auto time_actions = [&](bool deterministic) {
+    std::vector<double> us;
+    for (int r = 0; r < 20; ++r) {
+      const auto start = Clock::now();
+      for (int i = 0; i < 1000; ++i)
+        agent->act(obs.data_ptr<float>(), deterministic, action.data());
+      us.push_back(1e6 * elapsed_seconds(start) / 1000);
+    }
+    return median(us);
+  };
+  const double action_us = time_actions(false);
+  const double action_deterministic_us = time_actions(true);
 
   const double gflops = gemm_gflops();
   const double gflop = agent->update_flops() / 1e9;
@@ -112,7 +119,8 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
       {"gemm_gflops", gflops},
       {"floor_ms", floor_ms},
       {"efficiency", floor_ms / update},
-      {"action_us", median(action_us)},
+      {"action_us", action_us},
+      {"action_deterministic_us", action_deterministic_us},
       {"threads", at::get_num_threads()}};
   std::printf("%s\n", report.dump(2).c_str());
   return 0;

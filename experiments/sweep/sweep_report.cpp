@@ -180,6 +180,8 @@ std::string write_report(const SweepPlan& plan) {
     points.push_back(collect(plan, i));
     for (const auto& [name, value] : points.back().metrics) metric_names.insert(name);
   }
+  // A metric that echoes a swept value (e.g. the prior's alpha) is already an override column.
+  for (const auto& path : paths) metric_names.erase(path);
   const std::vector<std::string> metrics(metric_names.begin(), metric_names.end());
 
   // results.csv: one row per point.
