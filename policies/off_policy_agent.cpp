@@ -11,7 +11,6 @@
 
 #include "core/error.h"
 #include "core/seeding.h"
-#include "policies/adam_learning_rate.h"
 #include "policies/checkpoint_parts.h"
 #include "policies/networks/actor_export.h"
 
@@ -35,7 +34,7 @@ OffPolicyAgent::OffPolicyAgent(const AgentSpec& spec, const OffPolicyOptions& op
       exploration_generator_(agent_generator(spec.seed, "exploration")),
       learning_generator_(agent_generator(spec.seed, "learning")),
       actor_(spec.observation_dim, spec.action_dim, options.actor),
-      actor_optimizer_(actor_->parameters(), torch::optim::AdamOptions(options.lr_actor)),
+      actor_optimizer_(*actor_, options.lr_actor),
       entropy_weight_(options.entropy_weight, options.lr_actor),
       replay_(options.replay_capacity, spec.observation_dim, spec.action_dim, options.batch_size),
       single_actor_(*actor_),
@@ -73,12 +72,12 @@ void OffPolicyAgent::observe(const Transition& t) {
   ++observed_steps_;
 }
 
-double OffPolicyAgent::apply_learning_rate_decay(torch::optim::Adam& critic_optimizer) {
+double OffPolicyAgent::apply_learning_rate_decay(FlatAdam& critic_optimizer) {
   if (options_.lr_decay_steps == 0) return 1.0;
   const double factor =
       std::max(0.0, 1.0 - static_cast<double>(observed_steps_) / options_.lr_decay_steps);
-  set_learning_rate(actor_optimizer_, options_.lr_actor * factor);
-  set_learning_rate(critic_optimizer, options_.lr_critic * factor);
+  actor_optimizer_.set_learning_rate(options_.lr_actor * factor);
+  critic_optimizer.set_learning_rate(options_.lr_critic * factor);
   entropy_weight_.set_learning_rate(options_.lr_actor * factor);
   return factor;
 }

@@ -10,6 +10,7 @@
 #include "core/agent.h"
 #include "core/replay_buffer.h"
 #include "policies/dual_variable.h"
+#include "policies/flat_adam.h"
 #include "policies/networks/single_observation_actor.h"
 #include "policies/networks/squashed_gaussian_actor.h"
 #include "policies/off_policy_options.h"
@@ -47,7 +48,7 @@ class OffPolicyAgent : public Agent {
 
   // Sets the decayed learning rates of this update (actor, entropy weight, critic) and returns
   // the decay factor, for any further optimiser of the derived class.
-  double apply_learning_rate_decay(torch::optim::Adam& critic_optimizer);
+  double apply_learning_rate_decay(FlatAdam& critic_optimizer);
   // A batch from the replay buffer (overwritten by the next one).
   const ReplayBatch& sample_batch();
   // Fills `noise` with N(0, 1) draws from the learning stream.
@@ -61,7 +62,7 @@ class OffPolicyAgent : public Agent {
   torch::Generator exploration_generator_;
   torch::Generator learning_generator_;
   SquashedGaussianActor actor_;
-  torch::optim::Adam actor_optimizer_;
+  FlatAdam actor_optimizer_;
   DualVariable entropy_weight_;
   ReplayBuffer replay_;
   int64_t observed_steps_ = 0;  // every transition observed: the global step of the lr decay

@@ -89,7 +89,7 @@ TEST_CASE("a training sweep writes its plan, runs every point and reports per gr
   CHECK_THAT(changed.err, Catch::Contains("the sweep differs"));
 }
 
-TEST_CASE("SIGTERM stops a sweep; --resume runs only the missing points, same results") {
+TEST_CASE("SIGTERM stops a sweep, and --resume runs only the missing points to the same results") {
   TempDir dir;
   write_text(dir.file("sweep.json"), tiny_sweep().dump());
   const std::string config = dir.file("sweep.json");

@@ -60,7 +60,7 @@ TEST_CASE("range excludes stop, linspace includes both ends") {
   CHECK(spec.axes[1].points[4][0] == 2);
 }
 
-TEST_CASE("a zip group varies its paths together; --sweep adds an axis") {
+TEST_CASE("a zip group varies its paths together, and --sweep adds an axis") {
   const SweepSpec spec =
       spec_of({{"sweep",
                 {{"axes", {{"seed", {0, 1}}}},

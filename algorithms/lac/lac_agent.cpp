@@ -53,7 +53,9 @@ LacAgent::LacAgent(const AgentSpec& spec, const LacOptions& options)
       critic_(spec.observation_dim, spec.action_dim, options.common.critic),
       target_critic_(spec.observation_dim, spec.action_dim, options.common.critic),
       target_actor_(spec.observation_dim, spec.action_dim, options.common.actor),
-      critic_optimizer_(critic_->parameters(), torch::optim::AdamOptions(options.common.lr_critic)),
+      critic_optimizer_(*critic_, options.common.lr_critic),
+      target_critic_parameters_(*target_critic_),
+      target_actor_parameters_(*target_actor_),
       lambda_(options.lambda, options.common.lr_actor, 1.0),
       target_noise_(torch::empty({options.common.batch_size, spec.action_dim})),
       actor_noise_(torch::empty({2 * options.common.batch_size, spec.action_dim})) {
@@ -116,8 +118,8 @@ UpdateStats LacAgent::update() {
   const double delta_value = delta.item<double>();
   const double lambda_loss = lambda_.update(delta_value);
   // 6. Targets of actor and critic.
-  polyak_update(*target_actor_, *actor_, o.tau);
-  polyak_update(*target_critic_, *critic_, o.tau);
+  polyak_update(target_actor_parameters_, actor_optimizer_.parameters(), o.tau);
+  polyak_update(target_critic_parameters_, critic_optimizer_.parameters(), o.tau);
 
   return {{"critic_loss", critic_loss.item<double>()},
           {"actor_loss", actor_loss.item<double>()},

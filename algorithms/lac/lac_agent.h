@@ -53,7 +53,8 @@ class LacAgent : public OffPolicyAgent {
   LyapunovCritic critic_;
   LyapunovCritic target_critic_;
   SquashedGaussianActor target_actor_;
-  torch::optim::Adam critic_optimizer_;
+  FlatAdam critic_optimizer_;
+  FlatParameters target_critic_parameters_, target_actor_parameters_;
   DualVariable lambda_;
   torch::Tensor target_noise_;  // [B, action_dim]
   torch::Tensor actor_noise_;   // [2B, action_dim]: rows for s, then for s'

@@ -25,7 +25,8 @@ SacAgent::SacAgent(const AgentSpec& spec, const SacOptions& options)
     : OffPolicyAgent(spec, options.common),
       critic_(spec.observation_dim, spec.action_dim, options.common.critic),
       target_critic_(spec.observation_dim, spec.action_dim, options.common.critic),
-      critic_optimizer_(critic_->parameters(), torch::optim::AdamOptions(options.common.lr_critic)),
+      critic_optimizer_(*critic_, options.common.lr_critic),
+      target_critic_parameters_(*target_critic_),
       target_noise_(torch::empty({options.common.batch_size, spec.action_dim})),
       actor_noise_(torch::empty({options.common.batch_size, spec.action_dim})) {
   torch::Generator init = agent_generator(spec.seed, "critic_init");
@@ -78,7 +79,7 @@ UpdateStats SacAgent::update() {
   const double mean_log_prob = sample.log_prob.mean().item<double>();
   const double entropy_weight_loss = update_entropy_weight(mean_log_prob);
   // 5. Polyak on the critics.
-  polyak_update(*target_critic_, *critic_, o.tau);
+  polyak_update(target_critic_parameters_, critic_optimizer_.parameters(), o.tau);
 
   return {{"critic_loss", critic_loss.item<double>()},
           {"actor_loss", actor_loss.item<double>()},

@@ -45,7 +45,8 @@ class SacAgent : public OffPolicyAgent {
  private:
   TwinQCritic critic_;
   TwinQCritic target_critic_;
-  torch::optim::Adam critic_optimizer_;
+  FlatAdam critic_optimizer_;
+  FlatParameters target_critic_parameters_;
   torch::Tensor target_noise_, actor_noise_;  // [B, action_dim] each
 };
 

@@ -1,0 +1,33 @@
+#pragma once
+
+#include <torch/torch.h>
+
+#include "policies/flat_parameters.h"
+
+namespace guidedrl {
+
+// Adam (Kingma & Ba, with torch.optim.Adam's defaults and arithmetic: β = (0.9, 0.999), ε = 1e-8,
+// bias-corrected, no weight decay) over a module's flat parameter buffer: five vectorised passes
+// over all parameters per step instead of five tensor operations per parameter tensor.
+class FlatAdam {
+ public:
+  FlatAdam(torch::nn::Module& module, double learning_rate);
+
+  void zero_grad();
+  void step();
+  double learning_rate() const { return learning_rate_; }
+  void set_learning_rate(double learning_rate) { learning_rate_ = learning_rate; }
+  FlatParameters& parameters() { return parameters_; }
+
+  void save(torch::serialize::OutputArchive& archive) const;
+  void load(torch::serialize::InputArchive& archive);
+
+ private:
+  static constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kEpsilon = 1e-8;
+  FlatParameters parameters_;
+  torch::Tensor exp_avg_, exp_avg_sq_, denominator_;
+  int64_t steps_ = 0;
+  double learning_rate_;
+};
+
+}  // namespace guidedrl

@@ -1,0 +1,99 @@
+// The fused update path: flat parameter buffers, FlatAdam and flat Polyak give what the
+// straightforward per-tensor torch operations give, also across a checkpoint reload.
+#include <torch/torch.h>
+
+#include <catch2/catch.hpp>
+
+#include "policies/flat_adam.h"
+#include "policies/networks/mlp.h"
+#include "policies/polyak.h"
+
+using namespace guidedrl;
+
+namespace {
+
+Mlp network(uint64_t seed) {
+  torch::manual_seed(seed);
+  return Mlp(7, MlpOptions{{32, 32}, Activation::kLeakyRelu}, 1);
+}
+
+double max_difference(torch::nn::Module& a, torch::nn::Module& b) {
+  double worst = 0;
+  const auto pa = a.parameters(), pb = b.parameters();
+  for (size_t i = 0; i < pa.size(); ++i) {
+    worst = std::max(worst, (pa[i] - pb[i]).abs().max().item<double>());
+  }
+  return worst;
+}
+
+// One loss on a fixed random batch, so both copies see the same gradients at every step.
+void backward_on(Mlp& net, const torch::Tensor& x, const torch::Tensor& y) {
+  (net->forward(x) - y).square().mean().backward();
+}
+
+}  // namespace
+
+TEST_CASE("FlatAdam follows torch::optim::Adam for 100 steps with a learning-rate change") {
+  Mlp flat_net = network(1), reference_net = network(1);
+  REQUIRE(max_difference(*flat_net, *reference_net) == 0.0);
+  FlatAdam flat(*flat_net, 3e-3);
+  torch::optim::Adam reference(reference_net->parameters(), torch::optim::AdamOptions(3e-3));
+  torch::manual_seed(2);
+  for (int step = 0; step < 100; ++step) {
+    const torch::Tensor x = torch::randn({64, 7}), y = torch::randn({64, 1});
+    if (step == 50) {
+      flat.set_learning_rate(1e-3);
+      for (auto& group : reference.param_groups()) {
+        static_cast<torch::optim::AdamOptions&>(group.options()).lr(1e-3);
+      }
+    }
+    flat.zero_grad();
+    backward_on(flat_net, x, y);
+    flat.step();
+    reference.zero_grad();
+    backward_on(reference_net, x, y);
+    reference.step();
+  }
+  const double moved =
+      (flat_net->parameters()[0] - network(1)->parameters()[0]).abs().max().item<double>();
+  CHECK(moved > 1e-2);  // the networks did learn
+  CHECK(max_difference(*flat_net, *reference_net) < 1e-5);
+}
+
+TEST_CASE("backward writes the flat gradient buffer, and bind() survives a module reload") {
+  Mlp net = network(3);
+  FlatAdam adam(*net, 1e-3);
+  adam.zero_grad();
+  backward_on(net, torch::randn({16, 7}), torch::randn({16, 1}));
+  double from_parameters = 0;
+  for (const auto& p : net->parameters()) from_parameters += p.grad().abs().sum().item<double>();
+  CHECK(adam.parameters().gradients().abs().sum().item<double>() ==
+        Approx(from_parameters).epsilon(1e-6));
+  CHECK(from_parameters > 0);
+
+  // Loading replaces the parameters' storage; the next step must use the loaded values.
+  Mlp saved = network(4);
+  torch::serialize::OutputArchive out;
+  saved->save(out);
+  std::stringstream bytes;
+  out.save_to(bytes);
+  torch::serialize::InputArchive in;
+  in.load_from(bytes);
+  net->load(in);
+  adam.zero_grad();
+  CHECK(max_difference(*net, *saved) == 0.0);
+  CHECK(adam.parameters().values().data_ptr<float>() == net->parameters()[0].data_ptr<float>());
+  backward_on(net, torch::randn({16, 7}), torch::randn({16, 1}));
+  CHECK(adam.parameters().gradients().abs().sum().item<double>() > 0);
+}
+
+TEST_CASE("flat Polyak equals the per-parameter update") {
+  Mlp source = network(5), flat_target = network(6), reference_target = network(6);
+  FlatParameters source_flat(*source), target_flat(*flat_target);
+  for (int i = 0; i < 10; ++i) {
+    polyak_update(target_flat, source_flat, 0.005);
+    polyak_update(*reference_target, *source, 0.005);
+  }
+  CHECK(max_difference(*flat_target, *reference_target) == 0.0);
+  CHECK(max_difference(*flat_target, *network(6)) > 0.0);
+}
