@@ -44,6 +44,8 @@ class Agent {
   virtual int64_t stored_transitions() const = 0;
   // One gradient update on a replay batch.
   virtual UpdateStats update() = 0;
+  // The fewest stored transitions update() works with (e.g. a batch drawn without replacement).
+  virtual int64_t minimum_transitions() const { return 1; }
 
   // Everything needed to continue training identically: networks, targets, optimisers,
   // scalars, replay buffer and random states.

@@ -137,6 +137,14 @@ Trainer::Trainer(ConfigDocument doc, std::string run_directory)
   ConfigReader agent = top.child("agent", false);
   agent_ = make_agent(agent, spec);
   held_ = HeldTransitions(spec.observation_dim, spec.action_dim);
+  // Updates start once more than learning_starts transitions are stored.
+  if (train_.learning_starts + 1 < agent_->minimum_transitions()) {
+    throw InputError(fmt::format(
+        "{}: train.learning_starts = {}: the agent needs at least {} stored transitions per "
+        "update (agent.batch_size, sampled without replacement); expected >= {}",
+        doc_.origin->file, train_.learning_starts, agent_->minimum_transitions(),
+        agent_->minimum_transitions() - 1));
+  }
   accept_run_sections(top);
   top.done();
 

@@ -27,6 +27,9 @@ class OffPolicyAgent : public Agent {
   void act(const float* observation, bool deterministic, float* action) override;
   void observe(const Transition& transition) override;
   int64_t stored_transitions() const override { return replay_.size(); }
+  int64_t minimum_transitions() const override {
+    return options_.replay_with_replacement ? 1 : options_.batch_size;
+  }
   void save(const std::string& directory) const override;
   void load(const std::string& directory) override;
   void export_policy(const std::string& path) const override;

@@ -84,6 +84,18 @@ TEST_CASE("a run directory holds every file and column, summary.json written las
   CHECK(again.err.find("--resume") != std::string::npos);
 }
 
+TEST_CASE("learning_starts below a batch drawn without replacement is rejected before training") {
+  TempDir dir;
+  Json config = tiny_config(2);
+  config["train"]["learning_starts"] = 5;  // agent.batch_size is 16
+  write_text(dir.file("config.json"), config.dump());
+  const CommandResult r =
+      run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Catch::Contains("train.learning_starts = 5") && Catch::Contains(">= 15"));
+  CHECK_FALSE(std::filesystem::exists(dir.file("run")));
+}
+
 TEST_CASE("an injected NaN stops the run as diverged, saying where") {
   TempDir dir;
   Json config = tiny_config(4);
