@@ -230,7 +230,8 @@ std::string write_report(const SweepPlan& plan) {
   }
 
   std::vector<std::string> table_header = group_names;
-  for (const char* c : {"runs", "ok", "diverged", "failed", "missing"}) table_header.push_back(c);
+  for (const char* c : {"runs", "ok", "diverged", "failed", "unfinished"})
+    table_header.push_back(c);
   for (const auto& name : metrics) {
     table_header.push_back(name + "_mean");
     table_header.push_back(name + "_std");
@@ -251,10 +252,12 @@ std::string write_report(const SweepPlan& plan) {
     const std::vector<size_t>& rows = members[key];
     std::map<std::string, size_t> counts;
     for (size_t i : rows) ++counts[points[i].status];
-    const size_t failed = rows.size() - counts["ok"] - counts["diverged"] - counts["missing"];
+    // An interrupted run is unfinished, not failed: --resume continues it.
+    const size_t unfinished = counts["missing"] + counts["interrupted"];
+    const size_t failed = rows.size() - counts["ok"] - counts["diverged"] - unfinished;
     std::vector<std::string> csv_row = key;
     std::vector<std::string> md_row = key;
-    for (size_t n : {rows.size(), counts["ok"], counts["diverged"], failed, counts["missing"]}) {
+    for (size_t n : {rows.size(), counts["ok"], counts["diverged"], failed, unfinished}) {
       csv_row.push_back(std::to_string(n));
     }
     for (size_t n : {rows.size(), counts["ok"], counts["diverged"], failed}) {
