@@ -329,6 +329,10 @@ ConfigDocument load_config_file(const std::string& file, int depth) {
       throw InputError(fmt::format("{}: extends: more than 8 levels (a cycle?)", file));
     std::string base_file = expand_environment(base_name.get<std::string>(), file + ": extends");
     if (base_file.front() != '/') base_file = file_directory + "/" + base_file;
+    if (!std::ifstream(base_file)) {
+      throw InputError(
+          fmt::format("{}: extends = {}: cannot open {}", file, base_name.dump(), base_file));
+    }
     Json merged = load_config_file(base_file, depth + 1).root;
     doc.root.erase("extends");
     merged.merge_patch(doc.root);  // objects merge key by key; lists and values replace
