@@ -17,6 +17,7 @@
 #include "core/progress.h"
 #include "core/seeding.h"
 #include "experiments/run_metadata.h"
+#include "experiments/safety_setup.h"
 #include "experiments/time_split.h"
 
 namespace guidedrl {
@@ -29,7 +30,15 @@ namespace {
 const std::vector<std::string> kStatColumns = {"critic_loss",    "actor_loss", "lambda",
                                                "entropy_weight", "entropy",    "lyapunov_decrease"};
 
-std::vector<std::string> progress_columns() {
+// Appended to progress.csv when the run has a `safety` block.
+const std::vector<std::string> kSafetyColumns = {"safety_limit",
+                                                 "peak_response_to_limit",
+                                                 "steps_above_limit",
+                                                 "supervisor_interventions",
+                                                 "supervisor_step_fraction",
+                                                 "rl_authority"};
+
+std::vector<std::string> progress_columns(bool safety) {
   std::vector<std::string> columns = {"episode",
                                       "env_steps",
                                       "return",
@@ -43,6 +52,7 @@ std::vector<std::string> progress_columns() {
                                       "record"};
   columns.insert(columns.end(), kStatColumns.begin(), kStatColumns.end());
   columns.insert(columns.end(), {"updates", "eval_cost", "wall_seconds"});
+  if (safety) columns.insert(columns.end(), kSafetyColumns.begin(), kSafetyColumns.end());
   return columns;
 }
 
@@ -71,6 +81,26 @@ const char* to_string(RunStatus status) {
 // What the summary needs of every finished episode.
 struct Trainer::EpisodeRecord {
   double peak = 0, rms = 0, uncontrolled_peak = 0;
+  std::optional<SafetyEpisode> safety;
+
+  Json to_json() const {
+    Json j = {peak, rms, uncontrolled_peak};
+    if (safety) {
+      for (double v : {safety->limit, safety->peak_response}) j.push_back(v);
+      for (long v : {safety->steps, safety->steps_above_limit, safety->interventions,
+                     safety->supervised_steps})
+        j.push_back(v);
+    }
+    return j;
+  }
+
+  static EpisodeRecord from_json(const Json& j) {
+    EpisodeRecord e{j[0], j[1], j[2], std::nullopt};
+    if (j.size() > 3) {
+      e.safety = SafetyEpisode{j[3], j[4], j[5], j[6], j[7], j[8], std::nullopt};
+    }
+    return e;
+  }
 };
 
 // Everything the trainer carries across episodes (saved with each checkpoint).
@@ -92,7 +122,7 @@ struct Trainer::State {
 
   Json to_json() const {
     Json peaks = Json::array();
-    for (const auto& e : episodes) peaks.push_back({e.peak, e.rms, e.uncontrolled_peak});
+    for (const auto& e : episodes) peaks.push_back(e.to_json());
     return {{"episodes_done", episodes_done},
             {"env_steps", env_steps},
             {"updates", updates},
@@ -112,7 +142,7 @@ struct Trainer::State {
     best_episode = j.at("best_episode");
     wall_seconds = j.at("wall_seconds");
     episodes.clear();
-    for (const auto& e : j.at("episodes")) episodes.push_back({e[0], e[1], e[2]});
+    for (const auto& e : j.at("episodes")) episodes.push_back(EpisodeRecord::from_json(e));
     time_split.from_json(j.value("time_split", Json::object()));
     session_start = std::chrono::steady_clock::now();
   }
@@ -145,6 +175,7 @@ Trainer::Trainer(ConfigDocument doc, std::string run_directory)
         doc_.origin->file, train_.learning_starts, agent_->minimum_transitions(),
         agent_->minimum_transitions() - 1));
   }
+  shield_ = build_safety_shield(doc_, *env_.env);
   accept_run_sections(top);
   top.done();
 
@@ -163,12 +194,12 @@ void Trainer::open_logs(bool resume) {
   const std::string monitor = directory_ + "/monitor.csv";
   if (resume) {
     progress_ = std::make_unique<CsvLog>(
-        CsvLog::resume(progress, progress_columns(), 0, state_->episodes_done));
+        CsvLog::resume(progress, progress_columns(shield_ != nullptr), 0, state_->episodes_done));
     monitor_ = std::make_unique<CsvLog>(
         CsvLog::resume(monitor, {"r", "l", "t"}, 1, state_->episodes_done));
     return;
   }
-  progress_ = std::make_unique<CsvLog>(progress, progress_columns());
+  progress_ = std::make_unique<CsvLog>(progress, progress_columns(shield_ != nullptr));
   // Stable-Baselines3 Monitor format: a JSON comment line, then reward, length, time.
   const double t_start =
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -208,6 +239,13 @@ void Trainer::train_episode(int episode) {
   if (keep_series) series.names = env.signal_names();
 
   held_.clear();
+  if (shield_) {
+    const bool displacement = shield_->options().response == SafetyOptions::Response::kDisplacement;
+    shield_->begin_episode(episode,
+                           displacement ? uncontrolled.response.peak_displacement
+                                        : uncontrolled.response.peak_abs_acceleration,
+                           env.reset_signals());
+  }
 
   ResponseAccumulator response(env.signal_names());
   std::map<std::string, double> stat_sums;
@@ -216,10 +254,12 @@ void Trainer::train_episode(int episode) {
   const int steps = env.max_episode_steps();
   TimeSplit& time = state_->time_split;
   for (int k = 0; k < steps; ++k) {
-    {
+    // While the supervisor is in control the agent is not asked (its RL part is switched off).
+    if (!shield_ || !shield_->supervising()) {
       ScopedTimer timer(time.action);
       agent_->act(observation.data(), false, action.data());
     }
+    const bool own_action = shield_ ? shield_->shape(action.data()) : true;
     const Step& step = [&]() -> const Step& {
       ScopedTimer timer(time.env);
       return env.step(action.data());
@@ -236,14 +276,17 @@ void Trainer::train_episode(int episode) {
                       "non-finite cost or observation (cost = {})",
                       episode, k + 1, state_->env_steps, cost));
     }
+    if (shield_) shield_->observe(step.info.signals);
     response.add(step.info.signals);
     if (keep_series) series.rows.push_back(step.info.signals);
     total_cost += step.info.cost;
-    const Transition transition{observation.data(),      action.data(),   -cost,         cost,
-                                step.observation.data(), step.terminated, step.truncated};
-    if (train_.store == "step") {
+    const Transition transition{
+        observation.data(),      action.data(),   -cost,          cost,
+        step.observation.data(), step.terminated, step.truncated, own_action};
+    const bool learn = own_action || shield_->options().supervisor->learn_from_supervised;
+    if (learn && train_.store == "step") {
       agent_->observe(transition);
-    } else {
+    } else if (learn) {
       held_.push_back(transition);
     }
     if (agent_->stored_transitions() > train_.learning_starts) {
@@ -273,7 +316,10 @@ void Trainer::train_episode(int episode) {
 
   const ResponseMetrics m = response.finish();
   const double uncontrolled_peak = uncontrolled.response.peak_abs_acceleration;
-  state_->episodes.push_back({m.peak_abs_acceleration, m.rms_abs_acceleration, uncontrolled_peak});
+  std::optional<SafetyEpisode> safety;
+  if (shield_) safety = shield_->episode();
+  state_->episodes.push_back(
+      {m.peak_abs_acceleration, m.rms_abs_acceleration, uncontrolled_peak, safety});
   state_->episodes_done = episode;
 
   std::optional<double> eval_cost;
@@ -307,12 +353,22 @@ void Trainer::train_episode(int episode) {
   row.push_back(std::to_string(updates));
   row.push_back(eval_cost ? cell(*eval_cost) : "");
   row.push_back(fmt::format("{:.3f}", state_->elapsed()));
+  if (safety) {
+    row.insert(row.end(),
+               {cell(safety->limit), cell(safety->peak_response / safety->limit),
+                std::to_string(safety->steps_above_limit), std::to_string(safety->interventions),
+                cell(static_cast<double>(safety->supervised_steps) / std::max(1L, safety->steps)),
+                safety->authority ? cell(*safety->authority) : ""});
+  }
   progress_->append(row);
   monitor_->append(
       {cell(-total_cost), std::to_string(steps), fmt::format("{:.3f}", state_->elapsed())});
-  spdlog::get("run")->info("episode {}: peak abs acc {:.4g} (uncontrolled {:.4g}), cost {:.4g}{}",
+  spdlog::get("run")->info("episode {}: peak abs acc {:.4g} (uncontrolled {:.4g}), cost {:.4g}{}{}",
                            episode, m.peak_abs_acceleration, uncontrolled_peak, total_cost,
-                           eval_cost ? fmt::format(", eval cost {:.4g}", *eval_cost) : "");
+                           eval_cost ? fmt::format(", eval cost {:.4g}", *eval_cost) : "",
+                           safety ? fmt::format(", supervisor {} takeovers, {} steps",
+                                                safety->interventions, safety->supervised_steps)
+                                  : "");
 }
 
 void Trainer::write_training_series(int episode, const Timeseries& series,
@@ -333,6 +389,39 @@ void Trainer::write_training_series(int episode, const Timeseries& series,
   fs::create_directories(directory_ + "/train_timeseries");
   write_file_atomic(fmt::format("{}/train_timeseries/episode_{:04d}.csv", directory_, episode),
                     csv);
+}
+
+Json Trainer::safety_totals() const {
+  const SafetyOptions& o = shield_->options();
+  long steps = 0, above = 0, interventions = 0, supervised = 0;
+  int episodes_above = 0, episodes_supervised = 0;
+  double max_ratio = 0;
+  for (const auto& e : state_->episodes) {
+    const SafetyEpisode& s = *e.safety;
+    steps += s.steps;
+    above += s.steps_above_limit;
+    interventions += s.interventions;
+    supervised += s.supervised_steps;
+    episodes_above += s.steps_above_limit > 0 ? 1 : 0;
+    episodes_supervised += s.interventions > 0 ? 1 : 0;
+    max_ratio = std::max(max_ratio, s.peak_response / s.limit);
+  }
+  Json limit = {{"response", o.response_signal()}};
+  if (o.limit_value) {
+    limit["value"] = *o.limit_value;
+  } else {
+    limit["fraction_of_uncontrolled"] = o.limit_fraction;
+  }
+  return {{"limit", limit},
+          {"supervisor", o.supervisor.has_value()},
+          {"authority", o.authority.has_value()},
+          {"max_peak_response_to_limit", max_ratio},
+          {"episodes_exceeding_limit", episodes_above},
+          {"steps_above_limit", above},
+          {"supervisor_interventions", interventions},
+          {"episodes_with_intervention", episodes_supervised},
+          {"supervised_steps", supervised},
+          {"supervised_step_fraction", static_cast<double>(supervised) / std::max(1L, steps)}};
 }
 
 Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
@@ -364,6 +453,7 @@ Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
       {"best_episode", state_->best_episode},
       {"best_eval_cost",
        std::isfinite(state_->best_eval_cost) ? Json(state_->best_eval_cost) : Json(nullptr)}};
+  if (shield_) summary["safety"] = safety_totals();
   if (status == RunStatus::kOk) {
     load_checkpoint("best");
     agent_->export_policy(directory_ + "/policy.ts.pt");
@@ -454,9 +544,14 @@ int Trainer::run(bool resume) {
       const double rate =
           (state_->env_steps - steps_before) / std::max(1e-9, state_->elapsed() - time_before);
       const auto& last = state_->episodes.back();
-      progress.update(episode,
-                      fmt::format("peak {:.3g} (unc {:.3g})  best eval {:.4g}  {:.0f} steps/s",
-                                  last.peak, last.uncontrolled_peak, state_->best_eval_cost, rate));
+      const std::string supervised =
+          last.safety ? fmt::format("  supervised {:.0f}%", 100.0 * last.safety->supervised_steps /
+                                                                std::max(1L, last.safety->steps))
+                      : "";
+      progress.update(
+          episode,
+          fmt::format("peak {:.3g} (unc {:.3g})  best eval {:.4g}  {:.0f} steps/s{}", last.peak,
+                      last.uncontrolled_peak, state_->best_eval_cost, rate, supervised));
       if (episode % train_.checkpoint_every == 0 || episode == train_.episodes) {
         save_checkpoint("last");
       }

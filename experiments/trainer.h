@@ -11,6 +11,7 @@
 #include "experiments/evaluation.h"
 #include "experiments/held_transitions.h"
 #include "experiments/run_options.h"
+#include "policies/safety_shield.h"
 
 namespace guidedrl {
 
@@ -43,6 +44,7 @@ class Trainer {
   bool load_checkpoint(const std::string& name);
   void open_logs(bool resume);
   Json test_and_summarise(RunStatus status, const std::string& reason);
+  Json safety_totals() const;
 
   ConfigDocument doc_;
   std::string directory_;
@@ -58,6 +60,7 @@ class Trainer {
   std::unique_ptr<CsvLog> progress_;
   std::unique_ptr<CsvLog> monitor_;
   HeldTransitions held_{0, 0};
+  std::unique_ptr<SafetyShield> shield_;  // the `safety` block; null without one
 };
 
 }  // namespace guidedrl

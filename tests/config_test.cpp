@@ -1,6 +1,9 @@
-#include <catch2/catch.hpp>
-
 #include "core/config.h"
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+
 #include "core/error.h"
 
 using namespace guidedrl;
@@ -76,4 +79,23 @@ TEST_CASE("paths are relative to the config file and expand environment variable
   CHECK(top.path_value("d") == "builtin:x");
   const std::string unset = error_of([&] { top.path_value("c"); });
   CHECK(unset.find("GUIDEDRL_TEST_UNSET") != std::string::npos);
+}
+
+TEST_CASE("extends merges the extending config over its base, relative to the extending file") {
+  const std::string dir = std::filesystem::temp_directory_path() / "guidedrl-extends-test";
+  std::filesystem::create_directories(dir + "/sub");
+  std::ofstream(dir + "/base.json") << R"({"a": {"x": 1, "y": 2}, "list": [1, 2], "gone": 3})";
+  std::ofstream(dir + "/sub/child.json")
+      << R"({"extends": "../base.json", "a": {"y": 5}, "list": [7], "gone": null})";
+  const ConfigDocument doc = load_config(dir + "/sub/child.json");
+  CHECK(doc.root == Json::parse(R"({"a": {"x": 1, "y": 5}, "list": [7]})"));
+
+  std::ofstream(dir + "/missing.json") << R"({"extends": "nowhere.json"})";
+  const std::string missing = error_of([&] { load_config(dir + "/missing.json"); });
+  CHECK(missing.find(dir + "/missing.json: extends = \"nowhere.json\"") != std::string::npos);
+  CHECK(missing.find("cannot open " + dir + "/nowhere.json") != std::string::npos);
+
+  std::ofstream(dir + "/loop.json") << R"({"extends": "loop.json"})";
+  CHECK(error_of([&] { load_config(dir + "/loop.json"); }).find("a cycle?") != std::string::npos);
+  std::filesystem::remove_all(dir);
 }

@@ -41,23 +41,7 @@ Simulation simulate(const std::string& shared, const std::string& config, const 
 
 // Reference columns of test_responses.csv by name.
 std::vector<double> reference_column(const std::string& shared, const std::string& name) {
-  std::istringstream csv(read_text(shared + "/data/paper/reference/test_responses.csv"));
-  std::string line, cell;
-  std::getline(csv, line);
-  std::istringstream header(line);
-  int index = -1;
-  for (int i = 0; std::getline(header, cell, ','); ++i) {
-    if (cell == name) index = i;
-  }
-  REQUIRE(index >= 0);
-  std::vector<double> out;
-  while (std::getline(csv, line)) {
-    std::istringstream cells(line);
-    for (int i = 0; std::getline(cells, cell, ','); ++i) {
-      if (i == index) out.push_back(std::stod(cell));
-    }
-  }
-  return out;
+  return csv_column(shared + "/data/paper/reference/test_responses.csv", name);
 }
 
 double correlation(const std::vector<double>& a, const std::vector<double>& b) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "experiments/trainer.h"
 #include "test_support.h"
 #include "tiny_run_config.h"
 
@@ -175,4 +176,30 @@ TEST_CASE("a simulate sweep runs in-process and reports closed-loop stability pe
   CHECK_THAT(read_text(dir.file("u/table.md")),
              Catch::Contains("2 of 2 points make the true closed loop unstable"));
   CHECK(line_count(read_text(dir.file("u/unstable.csv"))) == 3);
+}
+
+TEST_CASE("every point of every shipped training sweep builds") {
+  const std::string configs = std::string(GUIDEDRL_SOURCE_DIR) + "/experiments/configs/sweeps";
+  const auto shared = shared_dir();
+  if (shared) ::setenv("GUIDEDRL_PAPER_DATA", (*shared + "/data/paper").c_str(), 0);
+  for (const auto& entry : std::filesystem::directory_iterator(configs)) {
+    const std::string text = read_text(entry.path().string());
+    const bool paper = text.find("quickstart") == std::string::npos;  // the paper's records
+    if (paper && !shared) {
+      WARN("skipped " << entry.path().filename() << ": ../shared (paper records) not found");
+      continue;
+    }
+    TempDir dir;
+    const CommandResult r = run_guidedrl("sweep " + entry.path().string() + " --out " +
+                                         dir.file("sweep") + " --dry-run");
+    INFO(entry.path().filename() << ": " << r.err);
+    REQUIRE(r.status == 0);
+    const Json plan = read_json(dir.file("sweep/sweep.json"));
+    if (plan["spec"]["command"] != "run") continue;
+    for (const auto& point : std::filesystem::directory_iterator(dir.file("sweep/runs"))) {
+      INFO(point.path());
+      CHECK_NOTHROW(
+          Trainer(load_config(point.path().string() + "/config.json"), dir.file("unused")));
+    }
+  }
 }

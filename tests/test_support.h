@@ -5,13 +5,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/config.h"
 
@@ -48,6 +51,27 @@ inline std::string read_text(const std::string& path) {
 }
 
 inline Json read_json(const std::string& path) { return Json::parse(read_text(path)); }
+
+// The values of one column of a CSV file with a header line (NaN for an empty cell).
+inline std::vector<double> csv_column(const std::string& path, const std::string& name) {
+  std::istringstream in(read_text(path));
+  std::string line, cell;
+  std::getline(in, line);
+  std::istringstream header(line);
+  int index = -1;
+  for (int i = 0; std::getline(header, cell, ','); ++i) {
+    if (cell == name) index = i;
+  }
+  if (index < 0) throw std::runtime_error(path + ": no column " + name);
+  std::vector<double> values;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    for (int i = 0; std::getline(row, cell, ','); ++i) {
+      if (i == index) values.push_back(cell.empty() ? std::nan("") : std::stod(cell));
+    }
+  }
+  return values;
+}
 
 // The ../shared reference directory, when present beside the checkout.
 inline std::optional<std::string> shared_dir() {
