@@ -86,6 +86,11 @@ SafetyShield::SafetyShield(SafetyOptions options, Plant plant)
       plant_(std::move(plant)),
       prior_force_(static_cast<size_t>(plant_.action_dim)),
       fallback_force_(static_cast<size_t>(plant_.action_dim)) {
+  if (plant_.action_dim != 1) {
+    throw InputError(
+        fmt::format("safety: the shield supports single-force plants; this env has {} forces",
+                    plant_.action_dim));
+  }
   const auto& names = plant_.signal_names;
   response_index_ = signal_index(names, options_.response_signal(), "safety.limit.response");
   ground_index_ = signal_index(names, options_.ground_signal, "safety.ground_signal");

@@ -167,6 +167,28 @@ TEST_CASE("the limit defaults to the uncontrolled peak and a new episode starts 
   CHECK(shield.episode().interventions == 0);
 }
 
+TEST_CASE("a displacement limit watches |x|, measured and predicted") {
+  const LinearOscillator plant{1.0, 0.0, 100.0};
+  SafetyShield measured = make_shield({{"limit", {{"response", "displacement"}, {"value", 0.01}}},
+                                       {"supervisor", {{"predict", false}}}});
+  measured.begin_episode(1, 0.0, signals(0.0, 0.0));
+  measured.observe(signals(0.0079, 100.0));  // any acceleration; 0.0079 < 0.8 x 0.01
+  CHECK_FALSE(measured.supervising());
+  measured.observe(signals(-0.0081, 0.0));
+  CHECK(measured.supervising());
+  CHECK(measured.episode().peak_response == 0.0081);
+
+  SafetyShield predicted = make_shield(
+      {{"limit", {{"response", "displacement"}, {"value", 0.01}}}, {"supervisor", Json::object()}},
+      nullptr, 0.0, plant);
+  predicted.begin_episode(1, 0.0, signals(0.0, 0.0));
+  predicted.observe({0.0075, 0.5, 0.0, 0.0});  // moving outwards at 0.5 m/s: 0.0175 next step
+  CHECK_FALSE(predicted.supervising());
+  float action[1] = {0.0f};
+  CHECK_FALSE(predicted.shape(action));
+  CHECK(predicted.supervising());
+}
+
 TEST_CASE("the authority ramp grows from start to the action scale over ramp_episodes") {
   SafetyShield shield =
       make_shield({{"authority", {{"type", "ramp"}, {"start", 0.2}, {"ramp_episodes", 4}}}});
