@@ -25,6 +25,13 @@ COLUMNS = [  # (header, getter over (summary, test record metrics))
     ("wall minutes", lambda s, t, c, r: wall_minutes(r)),
 ]
 
+# Added when every run has a `safety` block.
+SAFETY_COLUMNS = [
+    ("max training peak / limit", lambda s, t, c, r: s["safety"]["max_peak_response_to_limit"]),
+    ("supervisor takeovers", lambda s, t, c, r: s["safety"]["supervisor_interventions"]),
+    ("supervised steps", lambda s, t, c, r: s["safety"]["supervised_step_fraction"]),
+]
+
 
 def wall_minutes(run):
     # The last progress row's wall clock: the whole run, over all its sessions.
@@ -46,24 +53,28 @@ def main():
     parser.add_argument("runs", nargs="+")
     parser.add_argument("--record", help="test record (default: the first)")
     args = parser.parse_args()
-    rows = []
+    summaries = []
     for run in args.runs:
         path = os.path.join(run, "summary.json")
         if not os.path.isfile(path):
             sys.exit(f"run_table.py: {run}: no summary.json (not a finished run)")
         summary = read_json(path)
-        config = read_json(os.path.join(run, "config.json"))
-        tests = summary.get("test", {})
-        if not tests:
+        if not summary.get("test"):
             sys.exit(f"run_table.py: {run}: status {summary['status']}, no test metrics")
+        summaries.append((run, summary, read_json(os.path.join(run, "config.json"))))
+    columns = COLUMNS[:-1] + (SAFETY_COLUMNS if all("safety" in s for _, s, _ in summaries) else [])
+    columns.append(COLUMNS[-1])
+    rows = []
+    for run, summary, config in summaries:
+        tests = summary["test"]
         record = args.record or next(iter(tests))
-        rows.append([get(summary, tests[record], config, run) for _, get in COLUMNS])
-    print("| " + " | ".join(h for h, _ in COLUMNS) + " |")
-    print("|" + "---|" * len(COLUMNS))
+        rows.append([get(summary, tests[record], config, run) for _, get in columns])
+    print("| " + " | ".join(h for h, _ in columns) + " |")
+    print("|" + "---|" * len(columns))
     for row in rows:
         print("| " + " | ".join(fmt(v) for v in row) + " |")
     summary_row = []
-    for i, (header, _) in enumerate(COLUMNS):
+    for i, (header, _) in enumerate(columns):
         values = [r[i] for r in rows]
         if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values) and header != "seed":
             m = sum(values) / len(values)
