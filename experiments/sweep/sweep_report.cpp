@@ -18,13 +18,12 @@ namespace {
 
 using Metrics = std::map<std::string, double>;
 
-const std::vector<std::string> kRunMetrics = {"training.max_train_peak_abs_acceleration",
-                                              "training.episodes_exceeding_uncontrolled_peak",
-                                              "test.*.peak_abs_acceleration",
-                                              "test.*.rms_abs_acceleration",
-                                              "test.*.rms_force",
-                                              "test.*.ratio_to_lqr.rms_abs_acceleration",
-                                              "wall_seconds"};
+const std::vector<std::string> kRunMetrics = {
+    "training.max_train_peak_abs_acceleration", "training.episodes_exceeding_uncontrolled_peak",
+    "test.*.peak_abs_acceleration", "test.*.rms_abs_acceleration", "test.*.rms_force",
+    "test.*.ratio_to_lqr.rms_abs_acceleration",
+    // only where runs have a `safety` block
+    "safety.episodes_exceeding_limit", "safety.supervised_step_fraction", "wall_seconds"};
 const std::vector<std::string> kSimulateMetrics = {
     "peak_abs_acceleration",         "rms_abs_acceleration",         "peak_displacement",
     "reduces_peak_abs_acceleration", "reduces_rms_abs_acceleration", "true_closed_loop.stable"};
