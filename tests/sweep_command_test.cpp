@@ -183,8 +183,9 @@ TEST_CASE("every point of every shipped training sweep builds") {
   const auto shared = shared_dir();
   if (shared) ::setenv("GUIDEDRL_PAPER_DATA", (*shared + "/data/paper").c_str(), 0);
   for (const auto& entry : std::filesystem::directory_iterator(configs)) {
-    const std::string text = read_text(entry.path().string());
-    const bool paper = text.find("quickstart") == std::string::npos;  // the paper's records
+    // Sweeps over the paper's records need them; the others must build anywhere.
+    const bool paper = load_config(entry.path().string()).root.dump().find("GUIDEDRL_PAPER_DATA") !=
+                       std::string::npos;
     if (paper && !shared) {
       WARN("skipped " << entry.path().filename() << ": ../shared (paper records) not found");
       continue;
