@@ -110,10 +110,13 @@ TEST_CASE("an injected NaN stops the run as diverged, saying where") {
   CHECK(summary["training"]["episodes"] == 1);
 }
 
-TEST_CASE(
-    "SIGTERM saves and reports interrupted, and --resume ends where an uninterrupted run does") {
+namespace {
+
+// Runs `config` (8 episodes) straight, and again with a SIGTERM after its second episode and
+// --resume: the two summaries must be the same. Returns the summary.
+Json check_interrupted_run_resumes_exactly(const Json& config_json) {
   TempDir dir;
-  write_text(dir.file("config.json"), tiny_config(8).dump());
+  write_text(dir.file("config.json"), config_json.dump());
   const std::string config = dir.file("config.json");
 
   const CommandResult straight = run_guidedrl("run " + config + " --out " + dir.file("straight"));
@@ -140,4 +143,22 @@ TEST_CASE(
   CHECK(deterministic_part(read_json(run + "/summary.json")) ==
         deterministic_part(read_json(dir.file("straight/summary.json"))));
   CHECK(line_count(read_text(run + "/progress.csv")) == 9);
+  return read_json(dir.file("straight/summary.json"));
+}
+
+}  // namespace
+
+TEST_CASE(
+    "SIGTERM saves and reports interrupted, and --resume ends where an uninterrupted run does") {
+  check_interrupted_run_resumes_exactly(tiny_config(8));
+}
+
+TEST_CASE("a supervised run resumes to the same safety totals as an uninterrupted one") {
+  Json config = tiny_config(8);
+  // A low limit, so that the supervisor takes over in every episode.
+  config["safety"] = {{"limit", {{"fraction_of_uncontrolled", 0.5}}},
+                      {"supervisor", {{"trigger", 0.6}, {"release", 0.4}, {"hold", 5}}}};
+  const Json summary = check_interrupted_run_resumes_exactly(config);
+  CHECK(summary["safety"]["episodes_with_intervention"] == 8);
+  CHECK(summary["safety"]["supervised_steps"].get<long>() > 0);
 }
