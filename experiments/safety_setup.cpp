@@ -19,10 +19,11 @@ std::unique_ptr<Prior> build_fallback(ConfigReader& supervisor, const Json& run_
     fallback = run_prior;
   } else if (!fallback.is_object()) {
     supervisor.fail("fallback", "expected a prior block (a JSON object with a \"type\")");
-  } else if (fallback.contains("alpha")) {
+  } else if (fallback.contains("alpha") && fallback["alpha"] != Json(alpha)) {
+    // A resolved config echoes the weight into the block; only a different one is a mistake.
     supervisor.fail("fallback",
-                    fmt::format("has its own alpha = {}; the fallback's weight is {}",
-                                fallback["alpha"].dump(), supervisor.key_path("alpha")));
+                    fmt::format("has its own alpha = {}; the fallback's weight is {} = {}",
+                                fallback["alpha"].dump(), supervisor.key_path("alpha"), alpha));
   }
   fallback["alpha"] = alpha;
   ConfigReader block = supervisor.child("fallback", false);

@@ -311,6 +311,28 @@ TEST_CASE("a monitoring-only or null safety block trains exactly as without one"
         csv_column(dir.file("plain/progress.csv"), "uncontrolled_peak_abs_acceleration"));
 }
 
+TEST_CASE("a supervised run's own resolved config loads again: resume and eval") {
+  TempDir dir;
+  Json config = tiny_config(2);
+  config["safety"] = {{"supervisor", {{"trigger", 0.7}, {"alpha", 0.5}}}};
+  write_text(dir.file("config.json"), config.dump());
+  const std::string run = dir.file("run");
+  REQUIRE(run_guidedrl("run " + dir.file("config.json") + " --out " + run).status == 0);
+  // A sweep point resumes from the run directory's config.json, which echoes the fallback (with
+  // its weight) and the prediction model.
+  const Json resolved = read_json(run + "/config.json");
+  CHECK(resolved["safety"]["supervisor"]["fallback"]["alpha"] == 0.5);
+  CHECK(resolved["safety"]["supervisor"]["model"]["mass"] == 1.6);
+  const CommandResult resumed =
+      run_guidedrl("run " + run + "/config.json --out " + run + " --resume");
+  INFO(resumed.err);
+  CHECK(resumed.status == 0);
+  const CommandResult evaluated =
+      run_guidedrl("eval " + run + " --record builtin:paper_like_test --out " + dir.file("eval"));
+  INFO(evaluated.err);
+  CHECK(evaluated.status == 0);
+}
+
 TEST_CASE("bad safety blocks are rejected with exit 2, naming the file, the key and the value") {
   TempDir dir;
   const auto rejection = [&](const Json& prior, const Json& safety) {
@@ -333,6 +355,11 @@ TEST_CASE("bad safety blocks are rejected with exit 2, naming the file, the key 
       rejection(tiny_config(1)["prior"], {{"supervisor", {{"trigger", 0.7}, {"release", 0.9}}}});
   CHECK(release.find("safety.supervisor.release") != std::string::npos);
   CHECK(release.find("0.9") != std::string::npos);
+  Json conflicting = kPaperLqr;
+  conflicting["alpha"] = 0.8;
+  const std::string weight =
+      rejection({{"type", "zero"}}, {{"supervisor", {{"alpha", 0.5}, {"fallback", conflicting}}}});
+  CHECK(weight.find("has its own alpha = 0.8") != std::string::npos);
   const std::string kind =
       rejection(tiny_config(1)["prior"], {{"authority", {{"type", "linear"}}}});
   CHECK(kind.find("safety.authority.type") != std::string::npos);
