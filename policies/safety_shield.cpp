@@ -82,10 +82,7 @@ const char* SafetyOptions::response_signal() const {
 }
 
 SafetyShield::SafetyShield(SafetyOptions options, Plant plant)
-    : options_(std::move(options)),
-      plant_(std::move(plant)),
-      prior_force_(static_cast<size_t>(plant_.action_dim)),
-      fallback_force_(static_cast<size_t>(plant_.action_dim)) {
+    : options_(std::move(options)), plant_(std::move(plant)) {
   if (plant_.action_dim != 1) {
     throw InputError(
         fmt::format("safety: the shield supports single-force plants; this env has {} forces",
@@ -130,11 +127,10 @@ void SafetyShield::begin_episode(int episode, double uncontrolled_peak,
 void SafetyShield::read_state(const std::vector<double>& signals) {
   for (size_t i = 0; i < state_indices_.size(); ++i) state_[i] = signals[state_indices_[i]];
   ground_ = signals[ground_index_];
-  if (plant_.guiding_prior) {
-    plant_.guiding_prior->act(state_.data(), prior_force_.data());
-  } else {
-    std::fill(prior_force_.begin(), prior_force_.end(), 0.0);
-  }
+  // The env adds the same prior on the same state to the next action; recomputing it here (a
+  // gain times the state) keeps the shield independent of how the env reports it.
+  prior_force_ = 0.0;
+  if (plant_.guiding_prior) plant_.guiding_prior->act(state_.data(), &prior_force_);
 }
 
 double SafetyShield::bound() const { return episode_.authority.value_or(plant_.action_scale); }
@@ -170,26 +166,24 @@ void SafetyShield::take_over() {
 bool SafetyShield::shape(float* action) {
   const auto& a = options_.authority;
   if (!supervising_ && a) {
-    for (int j = 0; j < plant_.action_dim; ++j) {
-      const double limit = a->kind == SafetyOptions::Authority::Kind::kRamp
-                               ? bound()
-                               : a->kappa * std::abs(prior_force_[j]) + a->epsilon;
-      action[j] = static_cast<float>(std::clamp(static_cast<double>(action[j]), -limit, limit));
-    }
+    const double limit = a->kind == SafetyOptions::Authority::Kind::kRamp
+                             ? bound()
+                             : a->kappa * std::abs(prior_force_) + a->epsilon;
+    action[0] = static_cast<float>(std::clamp(static_cast<double>(action[0]), -limit, limit));
   }
   const auto& s = options_.supervisor;
   if (!s) return true;
   const double threshold = s->trigger * episode_.limit;
   std::optional<Prediction> next;
   if (s->predict) next = predict();
-  if (!supervising_ && next && std::abs(next->at(action[0] + prior_force_[0])) > threshold) {
+  if (!supervising_ && next && std::abs(next->at(action[0] + prior_force_)) > threshold) {
     take_over();
   }
   if (!supervising_) return true;
-  plant_.fallback->act(state_.data(), fallback_force_.data());
-  double force = fallback_force_[0];
+  double force = 0.0;
+  plant_.fallback->act(state_.data(), &force);
   if (next) force *= fallback_weight(*next, force, threshold);
-  action[0] = static_cast<float>(force - prior_force_[0]);
+  action[0] = static_cast<float>(force - prior_force_);
   ++episode_.supervised_steps;
   return false;
 }

@@ -118,8 +118,9 @@ class SafetyShield {
   Plant plant_;
   int response_index_, ground_index_;
   std::vector<int> state_indices_;
-  std::vector<double> state_, prior_force_, fallback_force_;
+  std::vector<double> state_;
   double ground_ = 0.0;
+  double prior_force_ = 0.0;  // the guiding prior's force on the current state
   // One step of the prediction model: [x, x']+ = Ad [x, x'] + Bu u + Bg a_g.
   Eigen::Matrix2d Ad_;
   Eigen::Vector2d Bu_, Bg_;

@@ -202,6 +202,22 @@ inline size_t changed_tensors(const std::vector<torch::Tensor>& before,
   return changed;
 }
 
+// Largest element-wise difference between the parameters of two modules of the same layout.
+inline double max_parameter_difference(const torch::nn::Module& a, const torch::nn::Module& b) {
+  const auto pa = a.parameters(), pb = b.parameters();
+  double worst = 0.0;
+  for (size_t i = 0; i < pa.size(); ++i) {
+    worst = std::max(worst, (pa[i] - pb[i]).abs().max().item<double>());
+  }
+  return worst;
+}
+
+inline void set_adam_learning_rate(torch::optim::Adam& optimizer, double learning_rate) {
+  for (auto& group : optimizer.param_groups()) {
+    static_cast<torch::optim::AdamOptions&>(group.options()).lr(learning_rate);
+  }
+}
+
 // Largest deviation of `target` from (1 - tau) · target_before + tau · source, element-wise.
 inline double polyak_deviation(const std::vector<torch::Tensor>& target_before,
                                const torch::nn::Module& source, const torch::nn::Module& target,

@@ -4,26 +4,19 @@
 
 #include <catch2/catch.hpp>
 
+#include "agent_test_support.h"
 #include "policies/flat_adam.h"
 #include "policies/networks/mlp.h"
 #include "policies/polyak.h"
 
 using namespace guidedrl;
+using namespace guidedrl::testing;
 
 namespace {
 
 Mlp network(uint64_t seed) {
   torch::manual_seed(seed);
   return Mlp(7, MlpOptions{{32, 32}, Activation::kLeakyRelu}, 1);
-}
-
-double max_difference(torch::nn::Module& a, torch::nn::Module& b) {
-  double worst = 0;
-  const auto pa = a.parameters(), pb = b.parameters();
-  for (size_t i = 0; i < pa.size(); ++i) {
-    worst = std::max(worst, (pa[i] - pb[i]).abs().max().item<double>());
-  }
-  return worst;
 }
 
 // One loss on a fixed random batch, so both copies see the same gradients at every step.
@@ -35,7 +28,7 @@ void backward_on(Mlp& net, const torch::Tensor& x, const torch::Tensor& y) {
 
 TEST_CASE("FlatAdam follows torch::optim::Adam for 100 steps with a learning-rate change") {
   Mlp flat_net = network(1), reference_net = network(1);
-  REQUIRE(max_difference(*flat_net, *reference_net) == 0.0);
+  REQUIRE(max_parameter_difference(*flat_net, *reference_net) == 0.0);
   FlatAdam flat(*flat_net, 3e-3);
   torch::optim::Adam reference(reference_net->parameters(), torch::optim::AdamOptions(3e-3));
   torch::manual_seed(2);
@@ -43,9 +36,7 @@ TEST_CASE("FlatAdam follows torch::optim::Adam for 100 steps with a learning-rat
     const torch::Tensor x = torch::randn({64, 7}), y = torch::randn({64, 1});
     if (step == 50) {
       flat.set_learning_rate(1e-3);
-      for (auto& group : reference.param_groups()) {
-        static_cast<torch::optim::AdamOptions&>(group.options()).lr(1e-3);
-      }
+      set_adam_learning_rate(reference, 1e-3);
     }
     flat.zero_grad();
     backward_on(flat_net, x, y);
@@ -57,7 +48,7 @@ TEST_CASE("FlatAdam follows torch::optim::Adam for 100 steps with a learning-rat
   const double moved =
       (flat_net->parameters()[0] - network(1)->parameters()[0]).abs().max().item<double>();
   CHECK(moved > 1e-2);  // the networks did learn
-  CHECK(max_difference(*flat_net, *reference_net) < 1e-5);
+  CHECK(max_parameter_difference(*flat_net, *reference_net) < 1e-5);
 }
 
 TEST_CASE("backward writes the flat gradient buffer, and bind() survives a module reload") {
@@ -81,7 +72,7 @@ TEST_CASE("backward writes the flat gradient buffer, and bind() survives a modul
   in.load_from(bytes);
   net->load(in);
   adam.zero_grad();
-  CHECK(max_difference(*net, *saved) == 0.0);
+  CHECK(max_parameter_difference(*net, *saved) == 0.0);
   CHECK(adam.parameters().values().data_ptr<float>() == net->parameters()[0].data_ptr<float>());
   backward_on(net, torch::randn({16, 7}), torch::randn({16, 1}));
   CHECK(adam.parameters().gradients().abs().sum().item<double>() > 0);
@@ -94,6 +85,6 @@ TEST_CASE("flat Polyak equals the per-parameter update") {
     polyak_update(target_flat, source_flat, 0.005);
     polyak_update(*reference_target, *source, 0.005);
   }
-  CHECK(max_difference(*flat_target, *reference_target) == 0.0);
-  CHECK(max_difference(*flat_target, *network(6)) > 0.0);
+  CHECK(max_parameter_difference(*flat_target, *reference_target) == 0.0);
+  CHECK(max_parameter_difference(*flat_target, *network(6)) > 0.0);
 }

@@ -178,7 +178,7 @@ TEST_CASE("a simulate sweep runs in-process and reports closed-loop stability pe
   CHECK(line_count(read_text(dir.file("u/unstable.csv"))) == 3);
 }
 
-TEST_CASE("every point of every shipped training sweep builds") {
+TEST_CASE("every shipped sweep plans, and every point of every training sweep builds") {
   const std::string configs = std::string(GUIDEDRL_SOURCE_DIR) + "/experiments/configs/sweeps";
   const auto shared = shared_dir();
   if (shared) ::setenv("GUIDEDRL_PAPER_DATA", (*shared + "/data/paper").c_str(), 0);
@@ -190,6 +190,7 @@ TEST_CASE("every point of every shipped training sweep builds") {
       WARN("skipped " << entry.path().filename() << ": ../shared (paper records) not found");
       continue;
     }
+    // The dry run also checks that the simulate sweeps plan (lqr_mismatch_map: 4000 points).
     TempDir dir;
     const CommandResult r = run_guidedrl("sweep " + entry.path().string() + " --out " +
                                          dir.file("sweep") + " --dry-run");

@@ -94,17 +94,21 @@ UpdateStats LacAgent::update() {
 
   // 3. Δ = mean(L_φ(s', ã') - sg(L_φ(s, a)) + α3 c) with the current actor and critic;
   //    J_π = sg(λ) Δ + sg(β_H) mean(log π_θ(ã|s)); step only the actor. The actor runs once on
-  //    [s; s'] and the critic once on [(s', ã'); (s, a)].
+  //    [s; s']; sg(L_φ(s, a)) needs no graph, so only L_φ(s', ã') is back-propagated.
   draw_noise(actor_noise_);
   const auto sample = actor_->sample(torch::cat({b.observation, b.next_observation}), actor_noise_);
   const torch::Tensor log_prob = sample.log_prob.narrow(0, 0, n);
+  torch::Tensor current_lyapunov;
+  {
+    torch::NoGradGuard no_grad;
+    current_lyapunov = critic_->forward(b.observation, b.action);
+  }
   torch::Tensor delta, actor_loss;
   {
     FrozenParameters frozen(*critic_);
-    const torch::Tensor both =
-        critic_->forward(torch::cat({b.next_observation, b.observation}),
-                         torch::cat({sample.action.narrow(0, n, n), b.action}));
-    delta = lyapunov_decrease(both.narrow(0, 0, n), both.narrow(0, n, n), b.cost, lac_.alpha3);
+    const torch::Tensor next_lyapunov =
+        critic_->forward(b.next_observation, sample.action.narrow(0, n, n));
+    delta = lyapunov_decrease(next_lyapunov, current_lyapunov, b.cost, lac_.alpha3);
     actor_loss = lambda_.value() * delta + entropy_weight_.value() * log_prob.mean();
     actor_optimizer_.zero_grad();
     actor_loss.backward();
@@ -138,9 +142,9 @@ double LacAgent::update_flops() const {
   const double actor = 2.0 * actor_->network()->multiply_adds();
   const double critic = 2.0 * critic_->network()->multiply_adds();
   const double n = static_cast<double>(options_.batch_size);
-  return n * (actor + critic)                           // 1. target actor and critic on s'
-         + 3.0 * n * critic                             // 2. critic step
-         + 3.0 * 2 * n * actor + 2.0 * 2 * n * critic;  // 3. actor step on [s; s']
+  return n * (actor + critic)                                    // 1. target actor and critic on s'
+         + 3.0 * n * critic                                      // 2. critic step
+         + 3.0 * 2 * n * actor + n * critic + 2.0 * n * critic;  // 3. actor step on [s; s']
 }
 
 void LacAgent::save_state(torch::serialize::OutputArchive& archive) const {
