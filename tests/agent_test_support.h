@@ -207,7 +207,9 @@ inline double max_parameter_difference(const torch::nn::Module& a, const torch::
   const auto pa = a.parameters(), pb = b.parameters();
   double worst = 0.0;
   for (size_t i = 0; i < pa.size(); ++i) {
-    worst = std::max(worst, (pa[i] - pb[i]).abs().max().item<double>());
+    const double difference = (pa[i] - pb[i]).abs().max().item<double>();
+    if (std::isnan(difference)) return difference;  // std::max would drop it
+    worst = std::max(worst, difference);
   }
   return worst;
 }
