@@ -268,9 +268,10 @@ class LacAgent(OffPolicyAgent):
         beta = self.log_beta.exp().item()
         actions, log_probs = self.actor.sample(torch.cat([s, s2]))
         log_prob = log_probs[:n]
+        with torch.no_grad():
+            lyapunov_now = self.critic(s, a)  # sg(L(s, a)) after the critic step: no graph
         set_requires_grad(self.critic, False)
-        both = self.critic(torch.cat([s2, s]), torch.cat([actions[n:], a]))
-        delta = (both[:n] - both[n:].detach() + c["alpha3"] * cost).mean()
+        delta = (self.critic(s2, actions[n:]) - lyapunov_now + c["alpha3"] * cost).mean()
         actor_loss = lam * delta + beta * log_prob.mean()
         self.actor_opt.zero_grad()
         actor_loss.backward()
