@@ -41,8 +41,10 @@ int main(int argc, char** argv) {
       parent = slot;
     }
     CLI::App* sub = parent->add_subcommand(spec.name, spec.help);
-    sub->add_option("--set", common.overrides,
-                    "override a config value: path.to.key=JSON (repeatable)");
+    if (spec.reads_config) {
+      sub->add_option("--set", common.overrides,
+                      "override a config value: path.to.key=JSON (repeatable)");
+    }
     auto run = spec.configure(*sub, common);
     sub->callback([&action, run] { action = run; });
   }

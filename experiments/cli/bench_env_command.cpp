@@ -57,16 +57,17 @@ int bench_env(double seconds, int substeps) {
 
 }  // namespace
 
-GUIDEDRL_REGISTER_COMMAND("bench", "env",
-                          "environment steps per second for RK4 and Dormand-Prince (JSON)",
-                          [](CLI::App& app, const CommonOptions&) -> std::function<int()> {
-                            auto seconds = std::make_shared<double>(2.0);
-                            auto substeps = std::make_shared<int>(4);
-                            app.add_option("--seconds", *seconds, "measuring time per integrator")
-                                ->check(CLI::PositiveNumber);
-                            app.add_option("--substeps", *substeps, "RK4 substeps per control step")
-                                ->check(CLI::PositiveNumber);
-                            return [seconds, substeps] { return bench_env(*seconds, *substeps); };
-                          });
+GUIDEDRL_REGISTER_COMMAND(
+    "bench", "env", "environment steps per second for RK4 and Dormand-Prince (JSON)",
+    [](CLI::App& app, const CommonOptions&) -> std::function<int()> {
+      auto seconds = std::make_shared<double>(2.0);
+      auto substeps = std::make_shared<int>(4);
+      app.add_option("--seconds", *seconds, "measuring time per integrator")
+          ->check(CLI::PositiveNumber);
+      app.add_option("--substeps", *substeps, "RK4 substeps per control step")
+          ->check(CLI::PositiveNumber);
+      return [seconds, substeps] { return bench_env(*seconds, *substeps); };
+    },
+    /*reads_config=*/false);
 
 }  // namespace guidedrl

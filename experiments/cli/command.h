@@ -25,6 +25,7 @@ struct CommandSpec {
   std::string name;
   std::string help;
   std::function<std::function<int()>(CLI::App& app, const CommonOptions& common)> configure;
+  bool reads_config = true;  // takes --set (a command without a config must not ignore it)
 };
 
 class CommandRegistry {

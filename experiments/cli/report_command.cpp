@@ -6,14 +6,16 @@
 
 namespace guidedrl {
 
-GUIDEDRL_REGISTER_COMMAND("", "report", "tabulate a sweep: results.csv, table.csv, table.md",
-                          [](CLI::App& app, const CommonOptions&) -> std::function<int()> {
-                            auto dir = std::make_shared<std::string>();
-                            app.add_option("dir", *dir, "sweep directory")->required();
-                            return [dir] {
-                              std::fputs(write_report(SweepPlan::open(*dir)).c_str(), stdout);
-                              return 0;
-                            };
-                          });
+GUIDEDRL_REGISTER_COMMAND(
+    "", "report", "tabulate a sweep: results.csv, table.csv, table.md",
+    [](CLI::App& app, const CommonOptions&) -> std::function<int()> {
+      auto dir = std::make_shared<std::string>();
+      app.add_option("dir", *dir, "sweep directory")->required();
+      return [dir] {
+        std::fputs(write_report(SweepPlan::open(*dir)).c_str(), stdout);
+        return 0;
+      };
+    },
+    /*reads_config=*/false);
 
 }  // namespace guidedrl
