@@ -92,7 +92,7 @@ struct ReferenceLac : ReferenceBase {
     copy_parameters(*agent.target_critic(), *target_critic);
   }
 
-  void update() {
+  UpdateStats update() {
     const double factor = decay();
     set_adam_learning_rate(critic_optimizer, o.lr_critic * factor);
     lambda.set_learning_rate(o.lr_actor * factor);
@@ -106,8 +106,10 @@ struct ReferenceLac : ReferenceBase {
       target = b.cost +
                o.gamma * (1.0 - b.done) * target_critic->forward(b.next_observation, next.action);
     }
+    const torch::Tensor critic_loss =
+        (critic->forward(b.observation, b.action) - target).square().mean();
     critic_optimizer.zero_grad();
-    (critic->forward(b.observation, b.action) - target).square().mean().backward();
+    critic_loss.backward();
     critic_optimizer.step();
 
     const torch::Tensor actor_noise = noise(2 * n);
@@ -124,9 +126,13 @@ struct ReferenceLac : ReferenceBase {
     actor_optimizer.step();
 
     entropy_weight.update(on_s.log_prob.mean().item<double>() + o.target_entropy);
-    lambda.update(delta.item<double>());
+    const double lambda_loss = lambda.update(delta.item<double>());
     polyak(*actor, *target_actor, o.tau);
     polyak(*critic, *target_critic, o.tau);
+    return {{"critic_loss", critic_loss.item<double>()},
+            {"actor_loss", actor_loss.item<double>()},
+            {"lyapunov_decrease", delta.item<double>()},
+            {"lambda_loss", lambda_loss}};
   }
 };
 
@@ -144,7 +150,7 @@ struct ReferenceSac : ReferenceBase {
     copy_parameters(*agent.target_critic(), *target_critic);
   }
 
-  void update() {
+  UpdateStats update() {
     const double factor = decay();
     set_adam_learning_rate(critic_optimizer, o.lr_critic * factor);
     const ReplayBatch& b = replay.sample(learning, o.replay_with_replacement);
@@ -159,36 +165,49 @@ struct ReferenceSac : ReferenceBase {
       target = b.reward + o.gamma * (1.0 - b.done) * (torch::min(q1, q2) - beta * next.log_prob);
     }
     const auto [q1, q2] = critic->forward(b.observation, b.action);
+    const torch::Tensor critic_loss = (q1 - target).square().mean() + (q2 - target).square().mean();
     critic_optimizer.zero_grad();
-    ((q1 - target).square().mean() + (q2 - target).square().mean()).backward();
+    critic_loss.backward();
     critic_optimizer.step();
 
     const auto sample = actor->sample(b.observation, noise(n));
     const auto [a1, a2] = critic->forward(b.observation, sample.action);
+    const torch::Tensor actor_loss = (beta * sample.log_prob - torch::min(a1, a2)).mean();
     actor_optimizer.zero_grad();
-    (beta * sample.log_prob - torch::min(a1, a2)).mean().backward();
+    actor_loss.backward();
     actor_optimizer.step();
 
     entropy_weight.update(sample.log_prob.mean().item<double>() + o.target_entropy);
     polyak(*critic, *target_critic, o.tau);
+    return {{"critic_loss", critic_loss.item<double>()}, {"actor_loss", actor_loss.item<double>()}};
   }
 };
+
+// Every statistic the reference reports equals the agent's, to float rounding.
+void check_same_stats(const UpdateStats& agent, const UpdateStats& reference, int step) {
+  for (const auto& [name, value] : reference) {
+    INFO("update " << step << ": " << name);
+    CHECK(agent.at(name) == Approx(value).epsilon(kTolerance).margin(1e-7));
+  }
+}
+
+// With 300 transitions observed of 600 decay steps, the learning rates are at half their start:
+// the decay is compared too.
+constexpr const char* kDecay = R"({"lr_decay_steps": 600})";
 
 }  // namespace
 
 TEST_CASE("the optimised LAC update follows a straightforward reference for 100 updates") {
   // λ starts below its clip at 1, so that its steps are compared too.
-  auto agent =
-      make_typed_agent<LacAgent>(patched(small_agent_json("lac"), R"({"lambda": 0.5})"), kSpec);
+  auto agent = make_typed_agent<LacAgent>(
+      patched(patched(small_agent_json("lac"), kDecay), R"({"lambda": 0.5})"), kSpec);
   observe_random_transitions(*agent, kSpec, 300, 3);
   ReferenceLac reference(*agent, 0.5);
   const auto actor_start = snapshot(*agent->actor());
   REQUIRE(max_parameter_difference(*agent->actor(), *reference.actor) == 0.0);
 
-  for (int step = 0; step < 100; ++step) {
-    agent->update();
-    reference.update();
-  }
+  for (int step = 0; step < 100; ++step)
+    check_same_stats(agent->update(), reference.update(), step);
   CHECK(changed_tensors(actor_start, *agent->actor()) == actor_start.size());  // it did learn
   CHECK(agent->lambda() > 0.501);
   CHECK(max_parameter_difference(*agent->actor(), *reference.actor) < kTolerance);
@@ -200,17 +219,15 @@ TEST_CASE("the optimised LAC update follows a straightforward reference for 100 
 }
 
 TEST_CASE("the optimised SAC update follows a straightforward reference for 100 updates") {
-  auto agent = make_typed_agent<SacAgent>(small_agent_json("sac"), kSpec);
+  auto agent = make_typed_agent<SacAgent>(patched(small_agent_json("sac"), kDecay), kSpec);
   observe_random_transitions(*agent, kSpec, 300, 4);
   ReferenceSac reference(*agent);
   const auto actor_start = snapshot(*agent->actor());
   const double entropy_weight_start = agent->entropy_weight();
   REQUIRE(max_parameter_difference(*agent->critic(), *reference.critic) == 0.0);
 
-  for (int step = 0; step < 100; ++step) {
-    agent->update();
-    reference.update();
-  }
+  for (int step = 0; step < 100; ++step)
+    check_same_stats(agent->update(), reference.update(), step);
   CHECK(changed_tensors(actor_start, *agent->actor()) == actor_start.size());  // it did learn
   CHECK(agent->entropy_weight() != entropy_weight_start);
   CHECK(max_parameter_difference(*agent->actor(), *reference.actor) < kTolerance);
