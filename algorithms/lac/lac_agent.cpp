@@ -137,8 +137,9 @@ UpdateStats LacAgent::update() {
 }
 
 double LacAgent::update_flops() const {
-  // 2·in·out per layer and sample forward; ×3 where weight gradients are computed (forward,
-  // input and weight gradients), ×2 through the frozen critic (forward, input gradient).
+  // 2·in·out per layer and sample forward; ×1 for a pass without graph, ×3 where weight gradients
+  // are computed (forward, input and weight gradients), ×2 through the frozen critic (forward,
+  // input gradient).
   const double actor = 2.0 * actor_->network()->multiply_adds();
   const double critic = 2.0 * critic_->network()->multiply_adds();
   const double n = static_cast<double>(options_.batch_size);

@@ -114,8 +114,8 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
       {"update_ms_min", *std::min_element(update_ms.begin(), update_ms.end())},
       {"gflop_per_update", gflop},
       {"flop_count",
-       "2*in*out per linear layer and sample forward; x3 where weight gradients are computed, "
-       "x2 through frozen critics (input gradients only)"},
+       "2*in*out per linear layer and sample forward; x1 without graph, x3 where weight "
+       "gradients are computed, x2 through frozen critics (input gradients only)"},
       {"gemm_gflops", gflops},
       {"floor_ms", floor_ms},
       {"efficiency", floor_ms / update},
