@@ -11,6 +11,7 @@
 #include "algorithms/lac/lac_agent.h"
 #include "algorithms/sac/sac_agent.h"
 #include "policies/dual_variable.h"
+#include "policies/polyak.h"
 
 using namespace guidedrl;
 using namespace guidedrl::testing;
@@ -20,16 +21,9 @@ namespace {
 const AgentSpec kSpec{6, 1, 7};
 constexpr double kTolerance = 1e-5;
 
-void copy_parameters(torch::nn::Module& from, torch::nn::Module& to) {
-  torch::NoGradGuard no_grad;
-  const auto source = from.parameters(), target = to.parameters();
-  for (size_t i = 0; i < target.size(); ++i) target[i].copy_(source[i]);
-}
-
-void polyak(torch::nn::Module& source, torch::nn::Module& target, double tau) {
-  torch::NoGradGuard no_grad;
-  const auto s = source.parameters(), t = target.parameters();
-  for (size_t i = 0; i < t.size(); ++i) t[i].mul_(1.0 - tau).add_(tau * s[i]);
+// The per-tensor Polyak update (flat_optimizer_test holds the fused one to it); tau = 1 copies.
+void copy_parameters(const torch::nn::Module& from, torch::nn::Module& to) {
+  polyak_update(to, from, 1.0);
 }
 
 // What both references share: the actor and its Adam, the entropy weight, and a copy of the
@@ -127,8 +121,8 @@ struct ReferenceLac : ReferenceBase {
 
     entropy_weight.update(on_s.log_prob.mean().item<double>() + o.target_entropy);
     const double lambda_loss = lambda.update(delta.item<double>());
-    polyak(*actor, *target_actor, o.tau);
-    polyak(*critic, *target_critic, o.tau);
+    polyak_update(*target_actor, *actor, o.tau);
+    polyak_update(*target_critic, *critic, o.tau);
     return {{"critic_loss", critic_loss.item<double>()},
             {"actor_loss", actor_loss.item<double>()},
             {"lyapunov_decrease", delta.item<double>()},
@@ -178,7 +172,7 @@ struct ReferenceSac : ReferenceBase {
     actor_optimizer.step();
 
     entropy_weight.update(sample.log_prob.mean().item<double>() + o.target_entropy);
-    polyak(*critic, *target_critic, o.tau);
+    polyak_update(*target_critic, *critic, o.tau);
     return {{"critic_loss", critic_loss.item<double>()}, {"actor_loss", actor_loss.item<double>()}};
   }
 };
