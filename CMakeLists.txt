@@ -19,6 +19,10 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Catch2 2.13 REQUIRED)
 find_package(Threads REQUIRED)
+# The hand-written network passes call BLAS directly: the generic libblas.so, which Debian's
+# alternatives point at the same OpenBLAS LibTorch uses (scripts/setup.sh sets them).
+set(BLA_VENDOR Generic)
+find_package(BLAS REQUIRED)
 
 # One library per top-level folder keeps the dependency direction explicit:
 #   core  <-  policies  <-  envs, algorithms  <-  experiments
@@ -40,7 +44,11 @@ target_link_libraries(guidedrl_core PUBLIC ${TORCH_LIBRARIES} Eigen3::Eigen nloh
                                            spdlog::spdlog fmt::fmt Threads::Threads)
 
 guidedrl_library(guidedrl_policies policies)
-target_link_libraries(guidedrl_policies PUBLIC guidedrl_core)
+# GCC vectorises the activation selects only when it may assume that float operations do not
+# trap; the values computed are the same.
+set_source_files_properties(policies/networks/dense_kernels.cpp PROPERTIES COMPILE_OPTIONS
+                            -fno-trapping-math)
+target_link_libraries(guidedrl_policies PUBLIC guidedrl_core BLAS::BLAS)
 guidedrl_library(guidedrl_envs envs)
 target_link_libraries(guidedrl_envs PUBLIC guidedrl_policies)
 guidedrl_library(guidedrl_algorithms algorithms)

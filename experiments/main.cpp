@@ -22,11 +22,15 @@ void tune_allocator() {
 
 int main(int argc, char** argv) {
   tune_allocator();
-  // One torch thread per process; parallelism comes from running processes side by side.
-  at::set_num_threads(1);
 
   CLI::App app{"guidedrl: safe, prior-guided reinforcement learning for vibration control"};
   app.require_subcommand(1);
+  // One thread per process by default: parallelism comes from running processes side by side.
+  int threads = 1;
+  app.add_option("--threads", threads,
+                 "threads of this process's matrix products (default 1; sweeps run their points "
+                 "as one-thread processes)")
+      ->check(CLI::Range(1, 256));
   guidedrl::CommonOptions common;
   std::map<std::string, CLI::App*> parents;
   std::function<int()> action;
@@ -55,6 +59,7 @@ int main(int argc, char** argv) {
     const int status = app.exit(e);
     return status == 0 ? 0 : 2;
   }
+  at::set_num_threads(threads);
   try {
     return action ? action() : 0;
   } catch (const guidedrl::InputError& e) {

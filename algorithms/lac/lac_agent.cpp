@@ -1,8 +1,10 @@
 // LAC, following the sequential update of algorithms.md step by step.
 #include "algorithms/lac/lac_agent.h"
 
+#include <algorithm>
+
 #include "policies/checkpoint_parts.h"
-#include "policies/frozen_parameters.h"
+#include "policies/networks/row_buffers.h"
 #include "policies/polyak.h"
 
 namespace guidedrl {
@@ -58,7 +60,25 @@ LacAgent::LacAgent(const AgentSpec& spec, const LacOptions& options)
       target_actor_parameters_(*target_actor_),
       lambda_(options.lambda, options.common.lr_actor, 1.0),
       target_noise_(torch::empty({options.common.batch_size, spec.action_dim})),
-      actor_noise_(torch::empty({2 * options.common.batch_size, spec.action_dim})) {
+      actor_noise_(torch::empty({2 * options.common.batch_size, spec.action_dim})),
+      actor_pass_(*actor_->network(), 2 * options.common.batch_size),
+      target_actor_pass_(*target_actor_->network(), options.common.batch_size),
+      critic_pass_(*critic_->network(), options.common.batch_size),
+      target_critic_pass_(*target_critic_->network(), options.common.batch_size),
+      actor_sample_(spec.action_dim, options.common.actor, 2 * options.common.batch_size),
+      target_sample_(spec.action_dim, options.common.actor, options.common.batch_size) {
+  const int64_t n = options.common.batch_size, obs = spec.observation_dim, act = spec.action_dim;
+  actor_input_.resize(2 * n * obs);
+  joint_.resize(n * (obs + act));
+  next_joint_.resize(joint_.size());
+  lyapunov_.resize(n);
+  next_lyapunov_.resize(n);
+  current_lyapunov_.resize(n);
+  d_lyapunov_.resize(n);
+  d_critic_.resize(n * critic_pass_.output_dim());
+  d_action_.resize(2 * n * act);
+  d_log_prob_.resize(2 * n);
+  d_heads_.resize(2 * n * 2 * act);
   torch::Generator init = agent_generator(spec.seed, "critic_init");
   critic_->network()->initialize(options.common.init, init);
   start_target_network(*target_critic_, *critic_);
@@ -69,66 +89,109 @@ std::unique_ptr<Agent> LacAgent::create(ConfigReader& block, const AgentSpec& sp
   return std::make_unique<LacAgent>(spec, LacOptions::from_config(block, spec.action_dim));
 }
 
+namespace {
+
+// L(s, a) = Σ_j h_j² of the critic's last layer, per row.
+void sum_of_squares(const float* h, int64_t rows, int64_t width, float* lyapunov) {
+  for (int64_t i = 0; i < rows; ++i) {
+    float sum = 0.0f;
+    for (int64_t j = 0; j < width; ++j) sum += h[i * width + j] * h[i * width + j];
+    lyapunov[i] = sum;
+  }
+}
+
+// ∂loss/∂h = ∂loss/∂L · 2h, per row.
+void lyapunov_backward(const float* h, const float* d_lyapunov, int64_t rows, int64_t width,
+                       float* d_h) {
+  for (int64_t i = 0; i < rows; ++i) {
+    for (int64_t j = 0; j < width; ++j)
+      d_h[i * width + j] = 2.0f * d_lyapunov[i] * h[i * width + j];
+  }
+}
+
+}  // namespace
+
 UpdateStats LacAgent::update() {
   const OffPolicyOptions& o = options_;
   lambda_.set_learning_rate(o.lr_actor * apply_learning_rate_decay(critic_optimizer_));
   const ReplayBatch& b = sample_batch();
-  const int64_t n = o.batch_size;
+  const int64_t n = o.batch_size, obs = spec_.observation_dim, act = spec_.action_dim;
+  const int64_t width = critic_pass_.output_dim();
+  const float* s = rows::data(b.observation);
+  const float* next_s = rows::data(b.next_observation);
+  // The passes below are hand-written (MlpPass, SquashedGaussianPass); the comments give the
+  // math, which tests/agent_reference_test.cpp holds to a plain autograd implementation.
+  critic_optimizer_.zero_grad();
+  actor_optimizer_.zero_grad();
 
-  // 1. Critic target (no grad): a'' ~ π_θ'(s'), y = c + γ (1 - d) L_φ'(s', a'').
-  torch::Tensor target;
-  {
-    torch::NoGradGuard no_grad;
-    draw_noise(target_noise_);
-    const auto next = target_actor_->sample(b.next_observation, target_noise_);
-    target = lyapunov_target(b.cost, b.done,
-                             target_critic_->forward(b.next_observation, next.action), o.gamma);
-  }
+  // 1. Critic target: a'' ~ π_θ'(s'), y = c + γ (1 - d) L_φ'(s', a'').
+  draw_noise(target_noise_);
+  target_sample_.sample(target_actor_pass_.forward(next_s, n), rows::data(target_noise_), n);
+  rows::join(next_s, obs, target_sample_.action(), act, n, next_joint_.data());
+  sum_of_squares(target_critic_pass_.forward(next_joint_.data(), n), n, width,
+                 next_lyapunov_.data());
+  const torch::Tensor target =
+      lyapunov_target(b.cost, b.done, rows::view(next_lyapunov_.data(), n), o.gamma);
+  const float* y = target.data_ptr<float>();
 
   // 2. Critic loss J_L = mean((L_φ(s, a) - y)²); step the critic.
-  const torch::Tensor lyapunov = critic_->forward(b.observation, b.action);
-  const torch::Tensor critic_loss = (lyapunov - target).square().mean();
-  critic_optimizer_.zero_grad();
-  critic_loss.backward();
+  rows::join(s, obs, rows::data(b.action), act, n, joint_.data());
+  const float* h = critic_pass_.forward(joint_.data(), n);
+  sum_of_squares(h, n, width, lyapunov_.data());
+  double critic_loss = 0.0;
+  for (int64_t i = 0; i < n; ++i) {
+    const float error = lyapunov_[i] - y[i];
+    critic_loss += static_cast<double>(error) * error;
+    d_lyapunov_[i] = 2.0f * error / static_cast<float>(n);  // ∂J_L/∂L
+  }
+  critic_loss /= static_cast<double>(n);
+  lyapunov_backward(h, d_lyapunov_.data(), n, width, d_critic_.data());
+  critic_pass_.backward(d_critic_.data(), true);
   critic_optimizer_.step();
 
   // 3. Δ = mean(L_φ(s', ã') - sg(L_φ(s, a)) + α3 c) with the current actor and critic;
   //    J_π = sg(λ) Δ + sg(β_H) mean(log π_θ(ã|s)); step only the actor. The actor runs once on
-  //    [s; s']; sg(L_φ(s, a)) needs no graph, so only L_φ(s', ã') is back-propagated.
+  //    [s; s']; the critic's weight gradients are not computed.
   draw_noise(actor_noise_);
-  const auto sample = actor_->sample(torch::cat({b.observation, b.next_observation}), actor_noise_);
-  const torch::Tensor log_prob = sample.log_prob.narrow(0, 0, n);
-  torch::Tensor current_lyapunov;
-  {
-    torch::NoGradGuard no_grad;
-    current_lyapunov = critic_->forward(b.observation, b.action);
-  }
-  torch::Tensor delta, actor_loss;
-  {
-    FrozenParameters frozen(*critic_);
-    const torch::Tensor next_lyapunov =
-        critic_->forward(b.next_observation, sample.action.narrow(0, n, n));
-    delta = lyapunov_decrease(next_lyapunov, current_lyapunov, b.cost, lac_.alpha3);
-    actor_loss = lambda_.value() * delta + entropy_weight_.value() * log_prob.mean();
-    actor_optimizer_.zero_grad();
-    actor_loss.backward();
-    actor_optimizer_.step();
-  }
+  std::copy_n(s, n * obs, actor_input_.begin());
+  std::copy_n(next_s, n * obs, actor_input_.begin() + n * obs);
+  actor_sample_.sample(actor_pass_.forward(actor_input_.data(), 2 * n), rows::data(actor_noise_),
+                       2 * n);
+  sum_of_squares(critic_pass_.forward(joint_.data(), n), n, width, current_lyapunov_.data());
+  rows::join(next_s, obs, actor_sample_.action() + n * act, act, n, next_joint_.data());
+  const float* next_h = critic_pass_.forward(next_joint_.data(), n);
+  sum_of_squares(next_h, n, width, next_lyapunov_.data());
+  const double delta =
+      lyapunov_decrease(rows::view(next_lyapunov_.data(), n),
+                        rows::view(current_lyapunov_.data(), n), b.cost, lac_.alpha3)
+          .item<double>();
+  const double lambda = lambda_.value(), beta = entropy_weight_.value();
+  const double mean_log_prob = rows::mean(actor_sample_.log_prob(), n);
+  const double actor_loss = lambda * delta + beta * mean_log_prob;
+  // ∂J_π/∂L(s', ã') = λ/n back to ã' (the action columns of the critic's input); ∂J_π/∂log π =
+  // β/n on the rows of s.
+  std::fill_n(d_lyapunov_.begin(), n, static_cast<float>(lambda / n));
+  lyapunov_backward(next_h, d_lyapunov_.data(), n, width, d_critic_.data());
+  std::fill_n(d_action_.begin(), n * act, 0.0f);
+  critic_pass_.backward(d_critic_.data(), false, d_action_.data() + n * act, obs, act);
+  std::fill_n(d_log_prob_.begin(), n, static_cast<float>(beta / n));
+  std::fill_n(d_log_prob_.begin() + n, n, 0.0f);
+  actor_sample_.backward(d_action_.data(), d_log_prob_.data(), d_heads_.data());
+  actor_pass_.backward(d_heads_.data(), true);
+  actor_optimizer_.step();
 
   // 4. Entropy weight: J_β = -mean(log β_H · sg(log π + H̄)).
-  const double mean_log_prob = log_prob.mean().item<double>();
   const double entropy_weight_loss = update_entropy_weight(mean_log_prob);
   // 5. Multiplier: J_λ = -log λ · sg(Δ).
-  const double delta_value = delta.item<double>();
-  const double lambda_loss = lambda_.update(delta_value);
+  const double lambda_loss = lambda_.update(delta);
   // 6. Targets of actor and critic.
   polyak_update(target_actor_parameters_, actor_optimizer_.parameters(), o.tau);
   polyak_update(target_critic_parameters_, critic_optimizer_.parameters(), o.tau);
 
-  return {{"critic_loss", critic_loss.item<double>()},
-          {"actor_loss", actor_loss.item<double>()},
-          {"lyapunov", lyapunov.mean().item<double>()},
-          {"lyapunov_decrease", delta_value},
+  return {{"critic_loss", critic_loss},
+          {"actor_loss", actor_loss},
+          {"lyapunov", rows::mean(lyapunov_.data(), n)},
+          {"lyapunov_decrease", delta},
           {"entropy", -mean_log_prob},
           {"lambda", lambda_.value()},
           {"lambda_loss", lambda_loss},

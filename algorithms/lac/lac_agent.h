@@ -3,9 +3,12 @@
 #include <torch/torch.h>
 
 #include <memory>
+#include <vector>
 
 #include "policies/dual_variable.h"
 #include "policies/networks/lyapunov_critic.h"
+#include "policies/networks/mlp_pass.h"
+#include "policies/networks/squashed_gaussian_pass.h"
 #include "policies/off_policy_agent.h"
 
 namespace guidedrl {
@@ -58,6 +61,14 @@ class LacAgent : public OffPolicyAgent {
   DualVariable lambda_;
   torch::Tensor target_noise_;  // [B, action_dim]
   torch::Tensor actor_noise_;   // [2B, action_dim]: rows for s, then for s'
+  // The update's hand-written passes and their buffers, allocated once.
+  MlpPass actor_pass_, target_actor_pass_, critic_pass_, target_critic_pass_;
+  SquashedGaussianPass actor_sample_, target_sample_;
+  std::vector<float> actor_input_;         // [2B, obs]: s, then s'
+  std::vector<float> joint_, next_joint_;  // [B, obs + A]: (s, a) and (s', a')
+  std::vector<float> lyapunov_, next_lyapunov_, current_lyapunov_, d_lyapunov_;  // [B]
+  std::vector<float> d_critic_;                         // [B, critic output]
+  std::vector<float> d_action_, d_log_prob_, d_heads_;  // [2B, A], [2B], [2B, 2A]
 };
 
 }  // namespace guidedrl

@@ -1,8 +1,10 @@
 // SAC v2, following algorithms.md step by step.
 #include "algorithms/sac/sac_agent.h"
 
+#include <algorithm>
+
 #include "policies/checkpoint_parts.h"
-#include "policies/frozen_parameters.h"
+#include "policies/networks/row_buffers.h"
 #include "policies/polyak.h"
 
 namespace guidedrl {
@@ -28,7 +30,23 @@ SacAgent::SacAgent(const AgentSpec& spec, const SacOptions& options)
       critic_optimizer_(*critic_, options.common.lr_critic),
       target_critic_parameters_(*target_critic_),
       target_noise_(torch::empty({options.common.batch_size, spec.action_dim})),
-      actor_noise_(torch::empty({options.common.batch_size, spec.action_dim})) {
+      actor_noise_(torch::empty({options.common.batch_size, spec.action_dim})),
+      actor_pass_(*actor_->network(), options.common.batch_size),
+      q1_pass_(*critic_->q1(), options.common.batch_size),
+      q2_pass_(*critic_->q2(), options.common.batch_size),
+      target_q1_pass_(*target_critic_->q1(), options.common.batch_size),
+      target_q2_pass_(*target_critic_->q2(), options.common.batch_size),
+      actor_sample_(spec.action_dim, options.common.actor, options.common.batch_size),
+      target_sample_(spec.action_dim, options.common.actor, options.common.batch_size) {
+  const int64_t n = options.common.batch_size, obs = spec.observation_dim, act = spec.action_dim;
+  joint_.resize(n * (obs + act));
+  next_joint_.resize(joint_.size());
+  d_q1_.resize(n);
+  d_q2_.resize(n);
+  d_log_prob_.resize(n);
+  d_action_.resize(n * act);
+  d_action2_.resize(n * act);
+  d_heads_.resize(n * 2 * act);
   torch::Generator init = agent_generator(spec.seed, "critic_init");
   critic_->q1()->initialize(options.common.init, init);
   critic_->q2()->initialize(options.common.init, init);
@@ -44,46 +62,75 @@ UpdateStats SacAgent::update() {
   apply_learning_rate_decay(critic_optimizer_);
   const ReplayBatch& b = sample_batch();
   const double beta = entropy_weight_.value();
+  const int64_t n = o.batch_size, obs = spec_.observation_dim, act = spec_.action_dim;
+  const float* s = rows::data(b.observation);
+  const float* next_s = rows::data(b.next_observation);
+  // Hand-written passes (MlpPass, SquashedGaussianPass), held to a plain autograd implementation
+  // by tests/agent_reference_test.cpp.
+  critic_optimizer_.zero_grad();
+  actor_optimizer_.zero_grad();
 
-  // 1. Target (no grad): a' ~ π_θ(s'), y = r + γ (1 - d) (min_j Q̄_j(s', a') - β_H log π(a'|s')).
-  torch::Tensor target;
-  {
-    torch::NoGradGuard no_grad;
-    draw_noise(target_noise_);
-    const auto next = actor_->sample(b.next_observation, target_noise_);
-    auto [q1, q2] = target_critic_->forward(b.next_observation, next.action);
-    target = soft_q_target(b.reward, b.done, q1, q2, next.log_prob, beta, o.gamma);
-  }
+  // 1. Target: a' ~ π_θ(s'), y = r + γ (1 - d) (min_j Q̄_j(s', a') - β_H log π(a'|s')).
+  draw_noise(target_noise_);
+  target_sample_.sample(actor_pass_.forward(next_s, n), rows::data(target_noise_), n);
+  rows::join(next_s, obs, target_sample_.action(), act, n, next_joint_.data());
+  const torch::Tensor target =
+      soft_q_target(b.reward, b.done, rows::view(target_q1_pass_.forward(next_joint_.data(), n), n),
+                    rows::view(target_q2_pass_.forward(next_joint_.data(), n), n),
+                    rows::view(target_sample_.log_prob(), n), beta, o.gamma);
+  const float* y = target.data_ptr<float>();
 
   // 2. Critic loss Σ_j mean((Q_j(s, a) - y)²); one optimiser for both.
-  auto [q1, q2] = critic_->forward(b.observation, b.action);
-  const torch::Tensor critic_loss = (q1 - target).square().mean() + (q2 - target).square().mean();
-  critic_optimizer_.zero_grad();
-  critic_loss.backward();
+  rows::join(s, obs, rows::data(b.action), act, n, joint_.data());
+  const float* q1 = q1_pass_.forward(joint_.data(), n);
+  const float* q2 = q2_pass_.forward(joint_.data(), n);
+  double critic_loss1 = 0.0, critic_loss2 = 0.0;
+  for (int64_t i = 0; i < n; ++i) {
+    const float e1 = q1[i] - y[i], e2 = q2[i] - y[i];
+    critic_loss1 += static_cast<double>(e1) * e1;
+    critic_loss2 += static_cast<double>(e2) * e2;
+    d_q1_[i] = 2.0f * e1 / static_cast<float>(n);
+    d_q2_[i] = 2.0f * e2 / static_cast<float>(n);
+  }
+  const double critic_loss = (critic_loss1 + critic_loss2) / static_cast<double>(n);
+  q1_pass_.backward(d_q1_.data(), true);
+  q2_pass_.backward(d_q2_.data(), true);
   critic_optimizer_.step();
 
-  // 3. Actor loss mean(sg(β_H) log π(ã|s) - min_j Q_j(s, ã)), ã reparameterised; critics frozen.
+  // 3. Actor loss mean(sg(β_H) log π(ã|s) - min_j Q_j(s, ã)), ã reparameterised; the critics'
+  //    weight gradients are not computed.
   draw_noise(actor_noise_);
-  const auto sample = actor_->sample(b.observation, actor_noise_);
-  torch::Tensor actor_loss, q;
-  {
-    FrozenParameters frozen(*critic_);
-    q = critic_->min_q(b.observation, sample.action);
-    actor_loss = (beta * sample.log_prob - q).mean();
-    actor_optimizer_.zero_grad();
-    actor_loss.backward();
-    actor_optimizer_.step();
+  actor_sample_.sample(actor_pass_.forward(s, n), rows::data(actor_noise_), n);
+  rows::join(s, obs, actor_sample_.action(), act, n, next_joint_.data());
+  const float* a1 = q1_pass_.forward(next_joint_.data(), n);
+  const float* a2 = q2_pass_.forward(next_joint_.data(), n);
+  double q_sum = 0.0;
+  for (int64_t i = 0; i < n; ++i) {
+    // torch::min's gradient: to the smaller one, split evenly on a tie.
+    const float g = -1.0f / static_cast<float>(n);
+    d_q1_[i] = a1[i] < a2[i] ? g : a1[i] == a2[i] ? 0.5f * g : 0.0f;
+    d_q2_[i] = a2[i] < a1[i] ? g : a1[i] == a2[i] ? 0.5f * g : 0.0f;
+    q_sum += std::min(a1[i], a2[i]);
   }
+  const double mean_q = q_sum / static_cast<double>(n);
+  const double mean_log_prob = rows::mean(actor_sample_.log_prob(), n);
+  const double actor_loss = beta * mean_log_prob - mean_q;
+  q1_pass_.backward(d_q1_.data(), false, d_action_.data(), obs, act);
+  q2_pass_.backward(d_q2_.data(), false, d_action2_.data(), obs, act);
+  for (int64_t k = 0; k < n * act; ++k) d_action_[k] += d_action2_[k];
+  std::fill_n(d_log_prob_.begin(), n, static_cast<float>(beta / n));
+  actor_sample_.backward(d_action_.data(), d_log_prob_.data(), d_heads_.data());
+  actor_pass_.backward(d_heads_.data(), true);
+  actor_optimizer_.step();
 
   // 4. Entropy weight: J_β = -mean(log β_H · sg(log π + H̄)).
-  const double mean_log_prob = sample.log_prob.mean().item<double>();
   const double entropy_weight_loss = update_entropy_weight(mean_log_prob);
   // 5. Polyak on the critics.
   polyak_update(target_critic_parameters_, critic_optimizer_.parameters(), o.tau);
 
-  return {{"critic_loss", critic_loss.item<double>()},
-          {"actor_loss", actor_loss.item<double>()},
-          {"q", q.mean().item<double>()},
+  return {{"critic_loss", critic_loss},
+          {"actor_loss", actor_loss},
+          {"q", mean_q},
           {"entropy", -mean_log_prob},
           {"entropy_weight", entropy_weight_.value()},
           {"entropy_weight_loss", entropy_weight_loss}};

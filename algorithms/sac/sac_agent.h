@@ -3,7 +3,10 @@
 #include <torch/torch.h>
 
 #include <memory>
+#include <vector>
 
+#include "policies/networks/mlp_pass.h"
+#include "policies/networks/squashed_gaussian_pass.h"
 #include "policies/networks/twin_q_critic.h"
 #include "policies/off_policy_agent.h"
 
@@ -48,6 +51,12 @@ class SacAgent : public OffPolicyAgent {
   FlatAdam critic_optimizer_;
   FlatParameters target_critic_parameters_;
   torch::Tensor target_noise_, actor_noise_;  // [B, action_dim] each
+  // The update's hand-written passes and their buffers, allocated once.
+  MlpPass actor_pass_, q1_pass_, q2_pass_, target_q1_pass_, target_q2_pass_;
+  SquashedGaussianPass actor_sample_, target_sample_;
+  std::vector<float> joint_, next_joint_;              // [B, obs + A]
+  std::vector<float> d_q1_, d_q2_, d_log_prob_;        // [B]
+  std::vector<float> d_action_, d_action2_, d_heads_;  // [B, A], [B, A], [B, 2A]
 };
 
 }  // namespace guidedrl

@@ -1,5 +1,6 @@
 // guidedrl bench update: the time of one agent update against the GEMM-rate floor of its
-// arithmetic, and of one batch-1 action, in one thread, with the agent's default (paper) sizes.
+// arithmetic, and of one batch-1 action, on `guidedrl --threads` threads (1 by default), with the
+// agent's default (paper) sizes.
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
 #include <torch/torch.h>
@@ -50,7 +51,6 @@ struct BenchUpdateArguments {
 };
 
 int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) {
-  at::set_num_threads(1);
   ConfigDocument doc;
   doc.root = {{"agent", {{"type", args.agent}}}};
   for (const auto& assignment : common.overrides) apply_override(doc.root, assignment);
