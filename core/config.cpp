@@ -95,7 +95,7 @@ ConfigReader::ConfigReader(Json* object, std::string path,
                            std::shared_ptr<const ConfigOrigin> origin)
     : object_(object), path_(std::move(path)), origin_(std::move(origin)) {
   if (!object_->is_object()) {
-    throw InputError(fmt::format("{}: {} = {}: expected a JSON object", origin_->file,
+    throw InputError(fmt::format("{}: {} = {}: expected a JSON object", origin_->source_of(path_),
                                  path_.empty() ? "(top level)" : path_, show(*object_)));
   }
 }
@@ -118,7 +118,7 @@ std::string ConfigReader::show(const Json& value) const {
 
 void ConfigReader::fail(const std::string& key, const std::string& message) const {
   const Json* value = find(key);
-  throw InputError(fmt::format("{}: {}{}: {}", origin_->file, key_path(key),
+  throw InputError(fmt::format("{}: {}{}: {}", origin_->source_of(key_path(key)), key_path(key),
                                value ? " = " + show(*value) : "", message));
 }
 
@@ -254,7 +254,8 @@ std::vector<std::vector<double>> ConfigReader::matrix(const std::string& key) {
 std::string ConfigReader::path_value(const std::string& key, std::optional<std::string> fallback) {
   const std::string raw_value = string(key, fallback);
   if (raw_value.rfind("builtin:", 0) == 0) return raw_value;
-  std::string expanded = expand_environment(raw_value, origin_->file + ": " + key_path(key));
+  std::string expanded =
+      expand_environment(raw_value, origin_->source_of(key_path(key)) + ": " + key_path(key));
   if (!expanded.empty() && expanded.front() != '/' && !origin_->directory.empty()) {
     expanded = origin_->directory + "/" + expanded;
   }
@@ -283,9 +284,10 @@ void ConfigReader::done() const {
   for (const auto& item : object_->items()) {
     if (read_.count(item.key())) continue;
     const std::string near = nearest_name(item.key(), known);
-    throw InputError(fmt::format(
-        "{}: {}: unknown key{}; accepted keys here: {}", origin_->file, key_path(item.key()),
-        near.empty() ? "" : "; did you mean \"" + key_path(near) + "\"?", join(known)));
+    throw InputError(fmt::format("{}: {}: unknown key{}; accepted keys here: {}",
+                                 origin_->source_of(key_path(item.key())), key_path(item.key()),
+                                 near.empty() ? "" : "; did you mean \"" + key_path(near) + "\"?",
+                                 join(known)));
   }
 }
 
@@ -406,6 +408,25 @@ void apply_override(Json& root, const std::string& assignment, const std::string
   }
   set_at_path(root, assignment.substr(0, eq), parse_value(assignment.substr(eq + 1)),
               flag + " " + assignment);
+}
+
+void apply_overrides(ConfigDocument& doc, const std::vector<std::string>& assignments,
+                     const std::string& flag) {
+  auto origin = std::make_shared<ConfigOrigin>(*doc.origin);
+  for (const auto& assignment : assignments) {
+    apply_override(doc.root, assignment, flag);
+    origin->overrides.emplace_back(assignment.substr(0, assignment.find('=')),
+                                   flag + " " + assignment);
+  }
+  doc.origin = origin;
+}
+
+std::string ConfigOrigin::source_of(const std::string& path) const {
+  for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) {
+    const std::string& set = it->first;
+    if (path == set || path.rfind(set + ".", 0) == 0) return it->second;
+  }
+  return file;
 }
 
 }  // namespace guidedrl

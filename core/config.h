@@ -5,6 +5,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace guidedrl {
@@ -15,6 +16,12 @@ using Json = nlohmann::json;
 struct ConfigOrigin {
   std::string file;       // as given by the user; used in messages
   std::string directory;  // paths inside the config are relative to it
+  // Command-line overrides applied to the document: (dotted path, the flag as typed).
+  std::vector<std::pair<std::string, std::string>> overrides = {};
+
+  // What a message about the value at `path` names: the override that set it (or one of its
+  // parents), else the file.
+  std::string source_of(const std::string& path) const;
 };
 
 // Accepted interval for a number; bounds are inclusive unless marked open.
@@ -120,5 +127,9 @@ Json parse_value(const std::string& text);
 // Applies one "--set path.to.key=JSON" override (the value parses as JSON, or is taken as a
 // string when it does not). `flag` names the flag in messages.
 void apply_override(Json& root, const std::string& assignment, const std::string& flag = "--set");
+// Applies overrides in order and records them in the document's origin, so that a bad value
+// they set is reported against the flag rather than the file.
+void apply_overrides(ConfigDocument& doc, const std::vector<std::string>& assignments,
+                     const std::string& flag = "--set");
 
 }  // namespace guidedrl

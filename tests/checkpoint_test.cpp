@@ -83,7 +83,7 @@ TEST_CASE("loading rejects a missing checkpoint and another algorithm's") {
 
 TEST_CASE("the exported policy runs under torch::jit::load to the agent's actions") {
   at::set_num_threads(1);
-  for (const std::string block :
+  for (const std::string& block :
        {std::string(R"({"type": "lac", "action_scale": 2})"), small_agent_json("sac")}) {
     INFO(block);
     Plant plant = sweep_plant("export");

@@ -68,6 +68,23 @@ TEST_CASE("overrides set nested values as JSON, bare words as strings") {
   CHECK_THROWS_AS(apply_override(root, "agent.widths.5=1"), InputError);
 }
 
+TEST_CASE("a bad value set by --set is reported against the flag, others against the file") {
+  ConfigDocument doc = document(R"({"env": {"mass": 1.0, "dt": 0.02}})");
+  apply_overrides(doc, {"env.stifness=100", "agent={\"batch_size\": -3}"});
+  CHECK(doc.root["env"]["stifness"] == 100);
+  ConfigReader env = doc.reader("env");
+  CHECK(error_of([&] { env.number("mass", std::nullopt, Range::at_least(2.0)); }) ==
+        "test.json: env.mass = 1.0: expected a number >= 2");
+  env.number("dt", 0.01);
+  CHECK(error_of([&] {
+          env.done();
+        }).rfind("--set env.stifness=100: env.stifness: unknown key", 0) == 0);
+  ConfigReader agent = doc.reader("agent");  // set as a whole object: its keys name the flag too
+  CHECK(error_of([&] {
+          agent.integer("batch_size", 256, Range::at_least(1));
+        }).rfind("--set agent={\"batch_size\": -3}: agent.batch_size = -3: expected", 0) == 0);
+}
+
 TEST_CASE("paths are relative to the config file and expand environment variables") {
   ::setenv("GUIDEDRL_TEST_DIR", "/data", 1);
   ::unsetenv("GUIDEDRL_TEST_UNSET");

@@ -208,7 +208,7 @@ TEST_CASE("every shipped sweep plans, and every point of every training sweep bu
 
 TEST_CASE("commands that read no config reject --set instead of ignoring it") {
   TempDir dir;
-  for (const std::string command :
+  for (const std::string& command :
        {"report " + dir.path(), std::string("bench env --seconds 0.01")}) {
     const CommandResult r = run_guidedrl(command + " --set seed=1");
     INFO(command << ": " << r.err);

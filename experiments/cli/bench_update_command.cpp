@@ -53,8 +53,8 @@ struct BenchUpdateArguments {
 int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) {
   ConfigDocument doc;
   doc.root = {{"agent", {{"type", args.agent}}}};
-  for (const auto& assignment : common.overrides) apply_override(doc.root, assignment);
   doc.origin = std::make_shared<ConfigOrigin>(ConfigOrigin{"bench update", ""});
+  apply_overrides(doc, common.overrides);
   ConfigReader block = doc.reader("agent");
   const AgentSpec spec{args.observation_dim, 1, 0};
   std::unique_ptr<Agent> built = make_agent(block, spec);

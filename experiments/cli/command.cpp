@@ -14,7 +14,7 @@ bool CommandRegistry::add(CommandSpec spec) {
 
 ConfigDocument load_with_overrides(const std::string& file, const CommonOptions& common) {
   ConfigDocument doc = load_config(file);
-  for (const auto& assignment : common.overrides) apply_override(doc.root, assignment);
+  apply_overrides(doc, common.overrides);
   return doc;
 }
 

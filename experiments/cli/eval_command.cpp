@@ -21,7 +21,7 @@ struct EvalArguments {
 
 int evaluate_run(const EvalArguments& args, const CommonOptions& common) {
   ConfigDocument doc = load_run_config(args.run);
-  for (const auto& assignment : common.overrides) apply_override(doc.root, assignment);
+  apply_overrides(doc, common.overrides);
   ConfigReader top = doc.top();
   const uint64_t seed = static_cast<uint64_t>(top.integer("seed", 0, Range::non_negative()));
   ControlledEnv controlled = build_controlled_env(top.child("env"), top.child("prior"));
