@@ -19,6 +19,7 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Catch2 2.13 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED)
 # The hand-written network passes call BLAS directly: the generic libblas.so, which Debian's
 # alternatives point at the same OpenBLAS LibTorch uses (scripts/setup.sh sets them).
 set(BLA_VENDOR Generic)
@@ -48,7 +49,14 @@ guidedrl_library(guidedrl_policies policies)
 # trap; the values computed are the same.
 set_source_files_properties(policies/networks/dense_kernels.cpp PROPERTIES COMPILE_OPTIONS
                             -fno-trapping-math)
-target_link_libraries(guidedrl_policies PUBLIC guidedrl_core BLAS::BLAS)
+# at::parallel_for splits the AVX-512 product over `guidedrl --threads` only where it is compiled
+# with OpenMP, LibTorch's own thread pool (libgomp). GCC 12's AVX-512 shuffle intrinsics warn
+# about their own undefined pass-through operand (GCC bug 105593).
+set_source_files_properties(policies/networks/avx512_gemm.cpp PROPERTIES COMPILE_OPTIONS
+                            "${OpenMP_CXX_FLAGS};-Wno-maybe-uninitialized")
+# Adam's square root vectorises only when it need not set errno (its argument is never negative).
+set_source_files_properties(policies/flat_adam.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+target_link_libraries(guidedrl_policies PUBLIC guidedrl_core BLAS::BLAS OpenMP::OpenMP_CXX)
 guidedrl_library(guidedrl_envs envs)
 target_link_libraries(guidedrl_envs PUBLIC guidedrl_policies)
 guidedrl_library(guidedrl_algorithms algorithms)

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "experiments/cli/command.h"
+#include "policies/networks/dense_kernels.h"
 
 namespace {
 
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
   }
   at::set_num_threads(threads);
   try {
+    guidedrl::dense::gemm_kernel_name();  // a bad GUIDEDRL_GEMM fails here, before any work
     return action ? action() : 0;
   } catch (const guidedrl::InputError& e) {
     std::fprintf(stderr, "guidedrl: error: %s\n", e.what());

@@ -8,7 +8,6 @@ FlatAdam::FlatAdam(torch::nn::Module& module, double learning_rate)
     : parameters_(module),
       exp_avg_(torch::zeros({parameters_.size()})),
       exp_avg_sq_(torch::zeros({parameters_.size()})),
-      denominator_(torch::empty({parameters_.size()})),
       learning_rate_(learning_rate) {}
 
 void FlatAdam::zero_grad() {
@@ -17,19 +16,26 @@ void FlatAdam::zero_grad() {
 }
 
 void FlatAdam::step() {
-  torch::NoGradGuard no_grad;
   parameters_.bind();
   ++steps_;
-  // torch::optim::Adam::step's operations, each once over the whole buffer (vectorised kernels,
-  // no temporaries) instead of once per parameter tensor.
+  // torch::optim::Adam::step's float arithmetic, fused into one pass over the whole buffer:
+  // m ← β1 m + (1 - β1) g, v ← β2 v + (1 - β2) g², p ← p - lr/(1 - β1ᵗ) · m / (√v/√(1 - β2ᵗ) + ε).
   const double bias_correction1 = 1.0 - std::pow(kBeta1, static_cast<double>(steps_));
   const double bias_correction2 = 1.0 - std::pow(kBeta2, static_cast<double>(steps_));
-  const torch::Tensor& g = parameters_.gradients();
-  exp_avg_.mul_(kBeta1).add_(g, 1.0 - kBeta1);
-  exp_avg_sq_.mul_(kBeta2).addcmul_(g, g, 1.0 - kBeta2);
-  torch::sqrt_out(denominator_, exp_avg_sq_);
-  denominator_.div_(std::sqrt(bias_correction2)).add_(kEpsilon);
-  parameters_.values().addcdiv_(exp_avg_, denominator_, -learning_rate_ / bias_correction1);
+  const float beta1 = kBeta1, beta2 = kBeta2, epsilon = kEpsilon;
+  const float rest1 = 1.0 - kBeta1, rest2 = 1.0 - kBeta2;
+  const float root_correction2 = std::sqrt(bias_correction2);
+  const float step_size = -learning_rate_ / bias_correction1;
+  const float* __restrict g = parameters_.gradients().data_ptr<float>();
+  float* __restrict m = exp_avg_.data_ptr<float>();
+  float* __restrict v = exp_avg_sq_.data_ptr<float>();
+  float* __restrict p = parameters_.values().data_ptr<float>();
+  const int64_t n = parameters_.size();
+  for (int64_t i = 0; i < n; ++i) {
+    m[i] = m[i] * beta1 + rest1 * g[i];
+    v[i] = v[i] * beta2 + rest2 * (g[i] * g[i]);
+    p[i] += step_size * m[i] / (std::sqrt(v[i]) / root_correction2 + epsilon);
+  }
 }
 
 void FlatAdam::save(torch::serialize::OutputArchive& archive) const {

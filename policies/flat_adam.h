@@ -7,8 +7,8 @@
 namespace guidedrl {
 
 // Adam (Kingma & Ba, with torch.optim.Adam's defaults and arithmetic: β = (0.9, 0.999), ε = 1e-8,
-// bias-corrected, no weight decay) over a module's flat parameter buffer: five vectorised passes
-// over all parameters per step instead of five tensor operations per parameter tensor.
+// bias-corrected, no weight decay) over a module's flat parameter buffer: one vectorised loop over
+// all parameters per step instead of five tensor operations per parameter tensor.
 class FlatAdam {
  public:
   FlatAdam(torch::nn::Module& module, double learning_rate);
@@ -25,7 +25,7 @@ class FlatAdam {
  private:
   static constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kEpsilon = 1e-8;
   FlatParameters parameters_;
-  torch::Tensor exp_avg_, exp_avg_sq_, denominator_;
+  torch::Tensor exp_avg_, exp_avg_sq_;
   int64_t steps_ = 0;
   double learning_rate_;
 };

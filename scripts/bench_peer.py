@@ -9,7 +9,9 @@ torch.compile/jit. Like `guidedrl bench update` it uses one thread, observation_
 action_dim 1, a replay buffer of 2000 random transitions, the agent's batch (sampled inside the
 timed update), warmup then N timed updates (median), and 20 x 1000 batch-1 stochastic action calls
 (median per call, numpy float32 in, numpy out). It also times the deterministic action and the
-256^3 GEMM rate (same method as the C++ bench), to show that both sides use the same BLAS.
+256^3 GEMM rate (same method as the C++ bench). Both sides start from the same OpenBLAS, pinned
+by the environment to its AVX2 kernels; the C++ passes use their own AVX-512 product where the
+CPU has it (cpp_gemm_kernel; GUIDEDRL_GEMM=blas in the environment puts them on OpenBLAS too).
 
 One detail follows the C++ rather than the shortest Python: LAC's actor step runs the actor once
 on [s; s'] and the critic once on [(s', ã'); (s, a)], so both sides do the same matrix products.
@@ -528,6 +530,7 @@ def machine_info(binary):
         "libblas": os.path.realpath(blas) if os.path.exists(blas) else None,
         "openblas_env": {k: v for k, v in os.environ.items() if k.startswith("OPENBLAS")
                          or k.startswith("OMP_")},
+        "guidedrl_gemm_env": os.environ.get("GUIDEDRL_GEMM"),
         "guidedrl": os.path.abspath(binary), "guidedrl_sha256": digest,
         "threads_per_process": 1, "loadavg_start": list(os.getloadavg()),
     }
@@ -581,6 +584,7 @@ def compare(args):
         entry["update_ratio"] = entry["python_update_ms"] / entry["cpp_update_ms"]
         entry["action_ratio"] = entry["python_action_us"] / entry["cpp_action_us"]
         entry["python_action_deterministic_us"] = med(py, "action_deterministic_us")
+        entry["cpp_gemm_kernel"] = cpp[0].get("gemm_kernel")
         entry["cpp_gemm_gflops"] = med(cpp, "gemm_gflops")
         entry["python_gemm_gflops"] = med(py, "gemm_gflops")
         entry["gflop_per_update"] = cpp[0]["gflop_per_update"]

@@ -20,6 +20,13 @@ foreach(source ${test_sources})
   catch_discover_tests(${name} PROPERTIES TIMEOUT 300)
 endforeach()
 
+# The hand-written passes and agents once more on OpenBLAS (GUIDEDRL_GEMM=blas), the product of
+# CPUs without AVX-512. `--name` only gives this second discovery its own file.
+foreach(name network_pass_test agent_reference_test)
+  catch_discover_tests(${name} TEST_PREFIX "openblas: " EXTRA_ARGS --name openblas
+                       PROPERTIES TIMEOUT 300 ENVIRONMENT GUIDEDRL_GEMM=blas)
+endforeach()
+
 # Opt-in: `guidedrl sweep --executor slurm --submit` on a throwaway single-node Slurm
 # (scripts/slurm_local.sh; GUIDEDRL_SLURM=1 scripts/setup.sh installs it). Skips without slurmctld.
 # scripts/test.sh excludes it (-LE slurm); run it with `ctest --test-dir build -L slurm`.

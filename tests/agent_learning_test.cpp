@@ -21,7 +21,8 @@ const std::string kFastLearner = R"({"action_scale": 2, "batch_size": 64, "lr_ac
 }  // namespace
 
 TEST_CASE("LAC and SAC without a prior cut the evaluation cost of their initial policy by 30 %") {
-  const std::string record = write_sweep_record(temporary_directory("learning"), 4.0, 1.0);
+  const TempDir dir;
+  const std::string record = write_sweep_record(dir.path(), 4.0, 1.0);
   for (const std::string type : {"lac", "sac"}) {
     INFO(type);
     const auto start = std::chrono::steady_clock::now();

@@ -103,7 +103,8 @@ ConfigDocument run_config(const std::string& directory, const Json& agent, const
 }  // namespace
 
 TEST_CASE("a toy agent and a toy prior registered in a test train through the trainer") {
-  const std::string dir = temporary_directory("plugin_toy");
+  const TempDir scratch;
+  const std::string& dir = scratch.path();
   ConfigDocument doc = run_config(dir, {{"type", "toy_agent"}, {"gain", 0.05}},
                                   {{"type", "toy_damper"}, {"alpha", 0.5}});
   toy_updates = 0;
@@ -123,7 +124,8 @@ TEST_CASE("a toy agent and a toy prior registered in a test train through the tr
 }
 
 TEST_CASE("the trainer builds LAC from the same config path, and rejects a toy's typo") {
-  const std::string dir = temporary_directory("plugin_lac");
+  const TempDir scratch;
+  const std::string& dir = scratch.path();
   const Json lac = {{"type", "lac"},
                     {"batch_size", 16},
                     {"actor", {{"widths", {16, 16}}}},

@@ -20,6 +20,7 @@
 #include "core/config.h"
 #include "core/env.h"
 #include "core/prior.h"
+#include "test_support.h"
 
 namespace guidedrl::testing {
 
@@ -60,14 +61,6 @@ inline torch::serialize::InputArchive reread(torch::serialize::OutputArchive& ou
   torch::serialize::InputArchive in;
   in.load_from(in_bytes);
   return in;
-}
-
-// A fresh temporary directory for one test.
-inline std::string temporary_directory(const std::string& name) {
-  const auto path = std::filesystem::temp_directory_path() / ("guidedrl_" + name);
-  std::filesystem::remove_all(path);
-  std::filesystem::create_directories(path);
-  return path.string();
 }
 
 // A decaying sine sweep through the Duffing plant's resonance (10 rad/s), as a record CSV.

@@ -18,8 +18,8 @@ struct Plant {
 };
 
 // The unguided Duffing plant on a 4 s sweep, 100 steps per episode.
-Plant sweep_plant(const std::string& name) {
-  const std::string record = write_sweep_record(temporary_directory(name), 4.0, 1.0);
+Plant sweep_plant(const TempDir& dir) {
+  const std::string record = write_sweep_record(dir.path(), 4.0, 1.0);
   Plant p{json_document("{\"env\": " + duffing_env_json(record, 100) + "}"), {}};
   p.env = make_env_and_prior(p.doc);
   return p;
@@ -39,7 +39,8 @@ TEST_CASE("a resumed training continues exactly as an uninterrupted one") {
   for (const std::string type : {"lac", "sac"}) {
     INFO(type);
     const std::string block = small_agent_json(type);
-    Plant plant = sweep_plant("resume_" + type);
+    const TempDir dir;
+    Plant plant = sweep_plant(dir);
     Env& env = *plant.env.env;
     const AgentSpec spec{env.observation_dim(), env.action_dim(), 11};
 
@@ -48,11 +49,11 @@ TEST_CASE("a resumed training continues exactly as an uninterrupted one") {
 
     auto first = make_agent_from_json(block, spec);
     std::vector<UpdateStats> resumed = train(env, *first, 0, 3);  // 300 steps
-    const std::string dir = temporary_directory("checkpoint_" + type);
-    first->save(dir);
+    const std::string checkpoint = dir.file("checkpoint");
+    first->save(checkpoint);
     first.reset();
     auto second = make_agent_from_json(block, spec);
-    second->load(dir);
+    second->load(checkpoint);
     const std::vector<UpdateStats> rest = train(env, *second, 3, 3);
     resumed.insert(resumed.end(), rest.begin(), rest.end());
 
@@ -68,10 +69,11 @@ TEST_CASE("a resumed training continues exactly as an uninterrupted one") {
 TEST_CASE("loading rejects a missing checkpoint and another algorithm's") {
   const AgentSpec spec{6, 1, 1};
   auto lac = make_agent_from_json(small_agent_json("lac"), spec);
-  const std::string missing = temporary_directory("checkpoint_missing") + "/nothing";
+  const TempDir scratch;
+  const std::string missing = scratch.file("nothing");
   CHECK_THROWS_WITH(lac->load(missing), missing + ": not an agent checkpoint (agent.pt not found)");
   auto sac = make_agent_from_json(small_agent_json("sac"), spec);
-  const std::string dir = temporary_directory("checkpoint_sac");
+  const std::string dir = scratch.file("sac");
   sac->save(dir);
   CHECK_THROWS_WITH(lac->load(dir), dir +
                                         "/agent.pt: checkpoint of a \"sac\" agent; this agent "
@@ -86,12 +88,13 @@ TEST_CASE("the exported policy runs under torch::jit::load to the agent's action
   for (const std::string& block :
        {std::string(R"({"type": "lac", "action_scale": 2})"), small_agent_json("sac")}) {
     INFO(block);
-    Plant plant = sweep_plant("export");
+    const TempDir dir;
+    Plant plant = sweep_plant(dir);
     Env& env = *plant.env.env;
     const AgentSpec spec{env.observation_dim(), env.action_dim(), 5};
     auto agent = make_agent_from_json(block, spec);
     if (block.find("sac") != std::string::npos) train(env, *agent, 0, 2);  // moved off the init
-    const std::string path = temporary_directory("export") + "/policy.ts.pt";
+    const std::string path = dir.file("policy.ts.pt");
     agent->export_policy(path);
 
     torch::jit::Module policy = torch::jit::load(path);

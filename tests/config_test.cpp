@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "test_support.h"
 
 using namespace guidedrl;
 
@@ -99,7 +100,8 @@ TEST_CASE("paths are relative to the config file and expand environment variable
 }
 
 TEST_CASE("extends merges the extending config over its base, relative to the extending file") {
-  const std::string dir = std::filesystem::temp_directory_path() / "guidedrl-extends-test";
+  const guidedrl::testing::TempDir scratch;
+  const std::string& dir = scratch.path();
   std::filesystem::create_directories(dir + "/sub");
   std::ofstream(dir + "/base.json") << R"({"a": {"x": 1, "y": 2}, "list": [1, 2], "gone": 3})";
   std::ofstream(dir + "/sub/child.json")

@@ -28,6 +28,8 @@ class TempDir {
         (std::filesystem::temp_directory_path() / "guidedrl-test-XXXXXX").string();
     path_ = ::mkdtemp(pattern.data());
   }
+  TempDir(const TempDir&) = delete;  // one owner removes the directory
+  TempDir& operator=(const TempDir&) = delete;
   ~TempDir() {
     std::error_code ignored;
     std::filesystem::remove_all(path_, ignored);

@@ -1,6 +1,6 @@
 // guidedrl bench update: the time of one agent update against the GEMM-rate floor of its
-// arithmetic, and of one batch-1 action, on `guidedrl --threads` threads (1 by default), with the
-// agent's default (paper) sizes.
+// arithmetic (at the rate of the product the network passes use), and of one batch-1 action, on
+// `guidedrl --threads` threads (1 by default), with the agent's default (paper) sizes.
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
 #include <torch/torch.h>
@@ -8,10 +8,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <vector>
 
 #include "core/error.h"
 #include "experiments/cli/command.h"
+#include "policies/networks/dense_kernels.h"
 #include "policies/off_policy_agent.h"
 
 namespace guidedrl {
@@ -29,18 +31,37 @@ double elapsed_seconds(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// The single-thread rate of a 256³ matrix product, median over repetitions [GFLOP/s].
-double gemm_gflops() {
+// The rate of a 256³ matrix product, median over repetitions [GFLOP/s].
+double gemm_gflops(const std::function<void(const float*, const float*, float*)>& product) {
   const torch::Tensor a = torch::randn({256, 256}), b = torch::randn({256, 256});
   torch::Tensor c = torch::empty({256, 256});
-  for (int i = 0; i < 20; ++i) at::mm_out(c, a, b);
+  const auto once = [&] { product(a.data_ptr<float>(), b.data_ptr<float>(), c.data_ptr<float>()); };
+  for (int i = 0; i < 20; ++i) once();
   std::vector<double> seconds;
   for (int r = 0; r < 30; ++r) {
     const auto start = Clock::now();
-    for (int i = 0; i < 20; ++i) at::mm_out(c, a, b);
+    for (int i = 0; i < 20; ++i) once();
     seconds.push_back(elapsed_seconds(start) / 20);
   }
   return 2.0 * 256 * 256 * 256 / median(seconds) / 1e9;
+}
+
+// The rate of the product the passes call (dense::gemm), the floor's reference.
+double pass_gemm_gflops() {
+  return gemm_gflops([](const float* a, const float* b, float* c) {
+    dense::gemm(false, false, 256, 256, 256, a, 256, b, 256, false, c, 256);
+  });
+}
+
+// LibTorch's own product (OpenBLAS), for comparison with other programs on the machine.
+double torch_gemm_gflops() {
+  return gemm_gflops([](const float* a, const float* b, float* c) {
+    const auto wrap = [](const float* p) {
+      return torch::from_blob(const_cast<float*>(p), {256, 256});
+    };
+    torch::Tensor out = wrap(c);
+    at::mm_out(out, wrap(a), wrap(b));
+  });
 }
 
 struct BenchUpdateArguments {
@@ -100,7 +121,7 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
   const double action_us = time_actions(false);
   const double action_deterministic_us = time_actions(true);
 
-  const double gflops = gemm_gflops();
+  const double gflops = pass_gemm_gflops();
   const double gflop = agent->update_flops() / 1e9;
   const double update = median(update_ms);
   const double floor_ms = 1e3 * gflop / gflops;
@@ -116,7 +137,9 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
       {"flop_count",
        "2*in*out per linear layer and sample forward; x1 without graph, x3 where weight "
        "gradients are computed, x2 through frozen critics (input gradients only)"},
+      {"gemm_kernel", dense::gemm_kernel_name()},
       {"gemm_gflops", gflops},
+      {"torch_gemm_gflops", torch_gemm_gflops()},
       {"floor_ms", floor_ms},
       {"efficiency", floor_ms / update},
       {"action_us", action_us},

@@ -4,13 +4,47 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "core/error.h"
+#include "policies/networks/avx512_gemm.h"
 
 namespace guidedrl::dense {
 
+namespace {
+
+bool use_avx512() {
+  static const bool chosen = [] {
+    const char* value = std::getenv("GUIDEDRL_GEMM");
+    const std::string request = value == nullptr ? "auto" : value;
+    if (request != "auto" && request != "blas") {
+      throw InputError("environment variable GUIDEDRL_GEMM=\"" + request +
+                       "\": accepted are \"auto\" (AVX-512 where the CPU has it) and \"blas\"");
+    }
+    return request == "auto" && avx512_available();
+  }();
+  return chosen;
+}
+
+}  // namespace
+
+const char* gemm_kernel_name() { return use_avx512() ? "avx512" : "openblas"; }
+
+void gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
+          const float* b, int64_t ldb, bool accumulate, float* c, int64_t ldc) {
+  if (n > 16 && use_avx512()) {
+    avx512_sgemm(trans_a, trans_b, m, n, k, a, lda, b, ldb, accumulate, c, ldc);
+    return;
+  }
+  cblas_sgemm(CblasRowMajor, trans_a ? CblasTrans : CblasNoTrans,
+              trans_b ? CblasTrans : CblasNoTrans, m, n, k, 1.0f, a, lda, b, ldb,
+              accumulate ? 1.0f : 0.0f, c, ldc);
+}
+
 void matmul_transposed_weight(const float* x, int64_t rows, int64_t in, const float* w, int64_t out,
                               float* y) {
-  cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, rows, out, in, 1.0f, x, in, w, in, 0.0f, y,
-              out);
+  gemm(false, true, rows, out, in, x, in, w, in, false, y, out);
 }
 
 // The loops below are written to vectorise (restrict pointers, selects instead of branches):
@@ -76,14 +110,12 @@ void activation_backward(float* g, const float* y, int64_t rows, int64_t out, bo
 
 void accumulate_weight_gradient(const float* g, int64_t rows, int64_t out, const float* x,
                                 int64_t in, float* dw) {
-  cblas_sgemm(CblasRowMajor, CblasTrans, CblasNoTrans, out, in, rows, 1.0f, g, out, x, in, 1.0f, dw,
-              in);
+  gemm(true, false, out, in, rows, g, out, x, in, true, dw, in);
 }
 
 void input_gradient(const float* g, int64_t rows, int64_t out, const float* w, int64_t in,
                     int64_t first, int64_t count, float* dx) {
-  cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, rows, count, out, 1.0f, g, out, w + first,
-              in, 0.0f, dx, count);
+  gemm(false, false, rows, count, out, g, out, w + first, in, false, dx, count);
 }
 
 }  // namespace guidedrl::dense

@@ -5,9 +5,19 @@
 #include "policies/networks/mlp.h"
 
 // Row-major float kernels of the hand-written network passes (MlpPass): matrix products go to
-// BLAS (the OpenBLAS LibTorch itself calls), the element-wise work is one fused loop each, and
-// nothing allocates. Weights are torch.nn.Linear's: w[out, in], b[out].
+// gemm() below, the element-wise work is one fused loop each, and nothing allocates. Weights are
+// torch.nn.Linear's: w[out, in], b[out].
 namespace guidedrl::dense {
+
+// The kernel behind gemm(), chosen once per process: "avx512" (avx512_gemm.h) where the CPU has
+// it, "openblas" (the BLAS LibTorch itself calls) otherwise or when the environment variable
+// GUIDEDRL_GEMM is "blas". Throws InputError for any other value than "auto" and "blas".
+const char* gemm_kernel_name();
+
+// c[m, n] = op(a) · op(b) (+ c when `accumulate`), row-major; op(x) is xᵀ when trans_x. Columns
+// of at most 16 go to BLAS whatever the kernel: they would leave most of a 32-wide tile empty.
+void gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
+          const float* b, int64_t ldb, bool accumulate, float* c, int64_t ldc);
 
 // y[rows, out] = x[rows, in] · wᵀ (no bias).
 void matmul_transposed_weight(const float* x, int64_t rows, int64_t in, const float* w, int64_t out,

@@ -1,0 +1,194 @@
+#include "policies/networks/avx512_gemm.h"
+
+#include <ATen/Parallel.h>
+#include <immintrin.h>
+
+#include <algorithm>
+#include <vector>
+
+// Only the functions marked GUIDEDRL_AVX512 use AVX-512 instructions, so that the rest of the
+// program, and every inline function this file instantiates, still runs on CPUs without them.
+#define GUIDEDRL_AVX512 __attribute__((target("avx512f,fma")))
+
+namespace guidedrl::dense {
+
+namespace {
+
+// The register tile: 12 rows × 32 columns is 24 zmm accumulators, plus two for the packed row of
+// op(b) and one broadcast of op(a). Depth blocks of 256 keep a 12 × 256 block of op(a) and a
+// 256 × 32 panel of op(b) in L1 together.
+constexpr int64_t kTileRows = 12;
+constexpr int64_t kTileCols = 32;
+constexpr int64_t kDepthBlock = 256;
+
+GUIDEDRL_AVX512 inline __mmask16 first_lanes(int64_t count) {
+  return count >= 16 ? __mmask16(0xFFFF) : count <= 0 ? __mmask16(0) : __mmask16((1u << count) - 1);
+}
+
+// Transposes the 16 × 16 block in `rows` in place: afterwards rows[t][i] is the old rows[i][t].
+GUIDEDRL_AVX512 inline void transpose_16x16(__m512 rows[16]) {
+  __m512 t[16];
+  for (int i = 0; i < 16; i += 2) {
+    t[i] = _mm512_unpacklo_ps(rows[i], rows[i + 1]);
+    t[i + 1] = _mm512_unpackhi_ps(rows[i], rows[i + 1]);
+  }
+  for (int i = 0; i < 16; i += 4) {
+    rows[i] = _mm512_shuffle_ps(t[i], t[i + 2], _MM_SHUFFLE(1, 0, 1, 0));
+    rows[i + 1] = _mm512_shuffle_ps(t[i], t[i + 2], _MM_SHUFFLE(3, 2, 3, 2));
+    rows[i + 2] = _mm512_shuffle_ps(t[i + 1], t[i + 3], _MM_SHUFFLE(1, 0, 1, 0));
+    rows[i + 3] = _mm512_shuffle_ps(t[i + 1], t[i + 3], _MM_SHUFFLE(3, 2, 3, 2));
+  }
+  // rows[4q + c] now holds, in 128-bit lane l, element c of rows 4q..4q+3 at columns 4l..4l+3.
+  for (int q = 0; q < 2; ++q) {
+    for (int c = 0; c < 4; ++c) {
+      t[8 * q + c] = _mm512_shuffle_f32x4(rows[8 * q + c], rows[8 * q + 4 + c], 0x88);
+      t[8 * q + 4 + c] = _mm512_shuffle_f32x4(rows[8 * q + c], rows[8 * q + 4 + c], 0xdd);
+    }
+  }
+  for (int c = 0; c < 8; ++c) {
+    rows[c] = _mm512_shuffle_f32x4(t[c], t[8 + c], 0x88);
+    rows[8 + c] = _mm512_shuffle_f32x4(t[c], t[8 + c], 0xdd);
+  }
+}
+
+// out[kk stride + j] = in[j ld + kk] for j < count (zero for count <= j < 16) and kk < depth:
+// `count` rows of a row-major matrix become columns, 16 × 16 at a time in registers.
+GUIDEDRL_AVX512 void transpose_rows(const float* in, int64_t ld, int64_t count, int64_t depth,
+                                    float* out, int64_t stride, __mmask16 store_lanes) {
+  int64_t kk = 0;
+  for (; kk + 16 <= depth; kk += 16) {
+    __m512 rows[16];
+    for (int j = 0; j < 16; ++j) {
+      rows[j] = j < count ? _mm512_loadu_ps(in + j * ld + kk) : _mm512_setzero_ps();
+    }
+    transpose_16x16(rows);
+    for (int t = 0; t < 16; ++t)
+      _mm512_mask_storeu_ps(out + (kk + t) * stride, store_lanes, rows[t]);
+  }
+  for (; kk < depth; ++kk) {
+    for (int64_t j = 0; j < 16 && (store_lanes >> j & 1); ++j) {
+      out[kk * stride + j] = j < count ? in[j * ld + kk] : 0.0f;
+    }
+  }
+}
+
+// panel[kk][j] = op(b)(k0 + kk, j0 + j), zero beyond the last column.
+GUIDEDRL_AVX512 void pack_b_panel(bool trans_b, const float* b, int64_t ldb, int64_t k0, int64_t kc,
+                                  int64_t j0, int64_t cols, float* panel) {
+  if (!trans_b) {
+    const __mmask16 low = first_lanes(cols), high = first_lanes(cols - 16);
+    for (int64_t kk = 0; kk < kc; ++kk) {
+      const float* row = b + (k0 + kk) * ldb + j0;
+      _mm512_storeu_ps(panel + kk * kTileCols, _mm512_maskz_loadu_ps(low, row));
+      _mm512_storeu_ps(panel + kk * kTileCols + 16, _mm512_maskz_loadu_ps(high, row + 16));
+    }
+    return;
+  }
+  // op(b)(kk, j) = b[j ldb + kk]: the panel's columns are rows of b.
+  const float* first = b + j0 * ldb + k0;
+  transpose_rows(first, ldb, cols, kc, panel, kTileCols, 0xFFFF);
+  transpose_rows(first + 16 * ldb, ldb, cols - 16, kc, panel + 16, kTileCols, 0xFFFF);
+}
+
+// block[kk][r] = op(a)(i0 + r, k0 + kk), zero beyond the last row.
+GUIDEDRL_AVX512 void pack_a_block(bool trans_a, const float* a, int64_t lda, int64_t i0,
+                                  int64_t rows, int64_t k0, int64_t kc, float* block) {
+  const __mmask16 tile = first_lanes(kTileRows);
+  if (trans_a) {
+    // op(a)(r, kk) = a[kk lda + r]: the tile's rows are contiguous in a.
+    const __mmask16 valid = first_lanes(rows);
+    for (int64_t kk = 0; kk < kc; ++kk) {
+      const __m512 values = _mm512_maskz_loadu_ps(valid, a + (k0 + kk) * lda + i0);
+      _mm512_mask_storeu_ps(block + kk * kTileRows, tile, values);
+    }
+    return;
+  }
+  transpose_rows(a + i0 * lda + k0, lda, rows, kc, block, kTileRows, tile);
+}
+
+// c[rows, cols] (+)= block · panel over kc, the panel's rows `panel_stride` apart; the loops over
+// the tile are unrolled so that the accumulators stay in registers.
+GUIDEDRL_AVX512 void multiply_tile(int64_t kc, const float* block, const float* panel,
+                                   int64_t panel_stride, float* c, int64_t ldc, int64_t rows,
+                                   int64_t cols, bool accumulate) {
+  __m512 low[kTileRows], high[kTileRows];
+#pragma GCC unroll 12
+  for (int r = 0; r < kTileRows; ++r) low[r] = high[r] = _mm512_setzero_ps();
+  for (int64_t kk = 0; kk < kc; ++kk) {
+    const __m512 b_low = _mm512_loadu_ps(panel), b_high = _mm512_loadu_ps(panel + 16);
+#pragma GCC unroll 12
+    for (int r = 0; r < kTileRows; ++r) {
+      const __m512 a = _mm512_set1_ps(block[r]);
+      low[r] = _mm512_fmadd_ps(a, b_low, low[r]);
+      high[r] = _mm512_fmadd_ps(a, b_high, high[r]);
+    }
+    block += kTileRows;
+    panel += panel_stride;
+  }
+  const __mmask16 low_lanes = first_lanes(cols), high_lanes = first_lanes(cols - 16);
+#pragma GCC unroll 12
+  for (int r = 0; r < kTileRows; ++r) {
+    if (r >= rows) break;
+    float* row = c + r * ldc;
+    if (accumulate) {
+      low[r] = _mm512_add_ps(low[r], _mm512_maskz_loadu_ps(low_lanes, row));
+      high[r] = _mm512_add_ps(high[r], _mm512_maskz_loadu_ps(high_lanes, row + 16));
+    }
+    _mm512_mask_storeu_ps(row, low_lanes, low[r]);
+    _mm512_mask_storeu_ps(row + 16, high_lanes, high[r]);
+  }
+}
+
+}  // namespace
+
+bool avx512_available() { return __builtin_cpu_supports("avx512f"); }
+
+void avx512_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a,
+                  int64_t lda, const float* b, int64_t ldb, bool accumulate, float* c,
+                  int64_t ldc) {
+  if (m == 0 || n == 0) return;
+  if (k == 0) {
+    if (!accumulate) {
+      for (int64_t i = 0; i < m; ++i) std::fill(c + i * ldc, c + i * ldc + n, 0.0f);
+    }
+    return;
+  }
+  const int64_t panels = (n + kTileCols - 1) / kTileCols;
+  const int64_t blocks = (m + kTileRows - 1) / kTileRows;
+  // Grown once to the largest product; the passes call this thousands of times per second.
+  thread_local std::vector<float> packed_b_buffer;
+  packed_b_buffer.resize(
+      std::max<size_t>(packed_b_buffer.size(), panels * kDepthBlock * kTileCols));
+  // The workers see the caller's buffer through this pointer (a thread_local is per thread).
+  float* const packed_b = packed_b_buffer.data();
+  // Row blocks of about a megaflop per thread: below that, waking a thread costs more.
+  const int64_t grain = std::max<int64_t>(1, 500'000 / (kTileRows * n * std::min(k, kDepthBlock)));
+  // A full-width panel of an untransposed b is read in place: its rows are already contiguous.
+  const auto in_place = [&](int64_t p) { return !trans_b && n - p * kTileCols >= kTileCols; };
+  for (int64_t k0 = 0; k0 < k; k0 += kDepthBlock) {
+    const int64_t kc = std::min(kDepthBlock, k - k0);
+    for (int64_t p = 0; p < panels; ++p) {
+      if (in_place(p)) continue;
+      pack_b_panel(trans_b, b, ldb, k0, kc, p * kTileCols, std::min(kTileCols, n - p * kTileCols),
+                   packed_b + p * kc * kTileCols);
+    }
+    const bool add = accumulate || k0 > 0;
+    at::parallel_for(0, blocks, grain, [&](int64_t first, int64_t last) {
+      thread_local std::vector<float> packed_a(kDepthBlock * kTileRows);
+      for (int64_t block = first; block < last; ++block) {
+        const int64_t i0 = block * kTileRows, rows = std::min(kTileRows, m - i0);
+        pack_a_block(trans_a, a, lda, i0, rows, k0, kc, packed_a.data());
+        for (int64_t p = 0; p < panels; ++p) {
+          const bool direct = in_place(p);
+          const float* panel =
+              direct ? b + k0 * ldb + p * kTileCols : packed_b + p * kc * kTileCols;
+          multiply_tile(kc, packed_a.data(), panel, direct ? ldb : kTileCols,
+                        c + i0 * ldc + p * kTileCols, ldc, rows,
+                        std::min(kTileCols, n - p * kTileCols), add);
+        }
+      }
+    });
+  }
+}
+
+}  // namespace guidedrl::dense

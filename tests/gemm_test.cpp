@@ -1,0 +1,133 @@
+// The network passes' matrix product: the AVX-512 kernel and the dispatching dense::gemm against
+// a double-precision reference, for every transpose, ragged edges, several depth blocks and
+// accumulation, and bitwise the same on one thread and two.
+#include <ATen/Parallel.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "policies/networks/avx512_gemm.h"
+#include "policies/networks/dense_kernels.h"
+
+using namespace guidedrl::dense;
+
+namespace {
+
+struct Problem {
+  bool trans_a, trans_b;
+  int64_t m, n, k, lda, ldb, ldc;
+  std::vector<float> a, b, c;
+
+  Problem(bool ta, bool tb, int64_t m_, int64_t n_, int64_t k_, unsigned seed)
+      : trans_a(ta), trans_b(tb), m(m_), n(n_), k(k_) {
+    // Leading dimensions wider than the matrices, as for the passes' column slices.
+    lda = (ta ? m : k) + 3;
+    ldb = (tb ? k : n) + 5;
+    ldc = n + 2;
+    std::mt19937 engine(seed);
+    std::normal_distribution<float> normal;
+    a.resize((ta ? k : m) * lda);
+    b.resize((tb ? n : k) * ldb);
+    c.resize(m * ldc);
+    for (auto* v : {&a, &b, &c})
+      for (float& x : *v) x = normal(engine);
+  }
+  double op_a(int64_t i, int64_t p) const { return trans_a ? a[p * lda + i] : a[i * lda + p]; }
+  double op_b(int64_t p, int64_t j) const { return trans_b ? b[j * ldb + p] : b[p * ldb + j]; }
+
+  // The worst |computed - exact| over c in units of |c| + Σ_p |op(a) op(b)| (float rounding of a
+  // k-term sum stays well below k · 2⁻²⁴ of that), and whether c's padding columns are untouched.
+  std::pair<double, bool> error(const std::vector<float>& computed, bool accumulate) const {
+    double worst = 0.0;
+    bool padding_kept = true;
+    for (int64_t i = 0; i < m; ++i) {
+      for (int64_t j = 0; j < ldc; ++j) {
+        const float got = computed[i * ldc + j];
+        if (j >= n) {
+          padding_kept = padding_kept && got == c[i * ldc + j];
+          continue;
+        }
+        double exact = accumulate ? c[i * ldc + j] : 0.0, scale = std::abs(exact);
+        for (int64_t p = 0; p < k; ++p) {
+          exact += op_a(i, p) * op_b(p, j);
+          scale += std::abs(op_a(i, p) * op_b(p, j));
+        }
+        worst = std::max(worst, std::abs(got - exact) / (scale + 1e-30));
+      }
+    }
+    return {worst, padding_kept};
+  }
+};
+
+using Product = void (*)(bool, bool, int64_t, int64_t, int64_t, const float*, int64_t, const float*,
+                         int64_t, bool, float*, int64_t);
+
+std::vector<float> run(Product product, const Problem& p, bool accumulate) {
+  std::vector<float> c = p.c;
+  product(p.trans_a, p.trans_b, p.m, p.n, p.k, p.a.data(), p.lda, p.b.data(), p.ldb, accumulate,
+          c.data(), p.ldc);
+  return c;
+}
+
+// Shapes of the passes (batch 256 or 512, widths 256, the critic's 17 inputs) and ragged ones
+// that cut every tile and depth block.
+const std::vector<std::vector<int64_t>> kShapes = {
+    {256, 256, 256}, {512, 256, 17}, {256, 17, 512}, {2, 256, 512}, {37, 45, 300},
+    {13, 33, 19},    {1, 17, 1},     {29, 61, 600},  {12, 32, 16},  {5, 100, 257}};
+
+void check_against_reference(Product product) {
+  unsigned seed = 1;
+  for (const auto& shape : kShapes) {
+    for (int t = 0; t < 4; ++t) {
+      for (const bool accumulate : {false, true}) {
+        const Problem p(t & 1, t & 2, shape[0], shape[1], shape[2], seed++);
+        INFO("m " << p.m << " n " << p.n << " k " << p.k << " trans_a " << p.trans_a << " trans_b "
+                  << p.trans_b << " accumulate " << accumulate);
+        const auto [worst, padding_kept] = p.error(run(product, p, accumulate), accumulate);
+        CHECK(worst < 2e-6);
+        CHECK(padding_kept);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("dense::gemm computes op(a) op(b) for every transpose, edge and depth") {
+  INFO("kernel " << gemm_kernel_name());
+  check_against_reference(&gemm);
+}
+
+TEST_CASE("the AVX-512 product matches the reference and does not depend on the thread count") {
+  if (!avx512_available()) {
+    WARN("skipped: this CPU has no AVX-512 (dense::gemm uses OpenBLAS here)");
+    return;
+  }
+  check_against_reference(&avx512_sgemm);
+  const int threads = at::get_num_threads();
+  for (const bool trans_a : {false, true}) {
+    const Problem p(trans_a, !trans_a, 512, 256, 300, 7);
+    at::set_num_threads(1);
+    const std::vector<float> one = run(&avx512_sgemm, p, true);
+    at::set_num_threads(2);
+    const std::vector<float> two = run(&avx512_sgemm, p, true);
+    CHECK(one == two);
+    CHECK(one != p.c);
+  }
+  at::set_num_threads(threads);
+}
+
+TEST_CASE("an empty depth writes zeros, or leaves c alone when accumulating") {
+  for (const Product product : {&gemm, &avx512_sgemm}) {
+    if (product == &avx512_sgemm && !avx512_available()) continue;
+    Problem p(false, false, 20, 40, 0, 3);
+    const std::vector<float> kept = run(product, p, true);
+    CHECK(kept == p.c);
+    const std::vector<float> zeroed = run(product, p, false);
+    CHECK(zeroed[0] == 0.0f);
+    CHECK(zeroed[19 * p.ldc + 39] == 0.0f);
+    CHECK(zeroed[19 * p.ldc + 40] == p.c[19 * p.ldc + 40]);  // padding
+  }
+}
