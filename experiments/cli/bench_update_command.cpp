@@ -31,37 +31,31 @@ double elapsed_seconds(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// The rate of a 256³ matrix product, median over repetitions [GFLOP/s].
-double gemm_gflops(const std::function<void(const float*, const float*, float*)>& product) {
+using Product = std::function<void(const torch::Tensor&, const torch::Tensor&, torch::Tensor&)>;
+
+// The rate of a 256³ matrix product c = a b, median over repetitions [GFLOP/s].
+double gemm_gflops(const Product& product) {
   const torch::Tensor a = torch::randn({256, 256}), b = torch::randn({256, 256});
   torch::Tensor c = torch::empty({256, 256});
-  const auto once = [&] { product(a.data_ptr<float>(), b.data_ptr<float>(), c.data_ptr<float>()); };
-  for (int i = 0; i < 20; ++i) once();
+  for (int i = 0; i < 20; ++i) product(a, b, c);
   std::vector<double> seconds;
   for (int r = 0; r < 30; ++r) {
     const auto start = Clock::now();
-    for (int i = 0; i < 20; ++i) once();
+    for (int i = 0; i < 20; ++i) product(a, b, c);
     seconds.push_back(elapsed_seconds(start) / 20);
   }
   return 2.0 * 256 * 256 * 256 / median(seconds) / 1e9;
 }
 
-// The rate of the product the passes call (dense::gemm), the floor's reference.
-double pass_gemm_gflops() {
-  return gemm_gflops([](const float* a, const float* b, float* c) {
-    dense::gemm(false, false, 256, 256, 256, a, 256, b, 256, false, c, 256);
-  });
+// The product the passes call (dense::gemm), the floor's reference.
+void pass_product(const torch::Tensor& a, const torch::Tensor& b, torch::Tensor& c) {
+  dense::gemm(false, false, 256, 256, 256, a.data_ptr<float>(), 256, b.data_ptr<float>(), 256,
+              false, c.data_ptr<float>(), 256);
 }
 
 // LibTorch's own product (OpenBLAS), for comparison with other programs on the machine.
-double torch_gemm_gflops() {
-  return gemm_gflops([](const float* a, const float* b, float* c) {
-    const auto wrap = [](const float* p) {
-      return torch::from_blob(const_cast<float*>(p), {256, 256});
-    };
-    torch::Tensor out = wrap(c);
-    at::mm_out(out, wrap(a), wrap(b));
-  });
+void torch_product(const torch::Tensor& a, const torch::Tensor& b, torch::Tensor& c) {
+  at::mm_out(c, a, b);
 }
 
 struct BenchUpdateArguments {
@@ -121,7 +115,7 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
   const double action_us = time_actions(false);
   const double action_deterministic_us = time_actions(true);
 
-  const double gflops = pass_gemm_gflops();
+  const double gflops = gemm_gflops(pass_product);
   const double gflop = agent->update_flops() / 1e9;
   const double update = median(update_ms);
   const double floor_ms = 1e3 * gflop / gflops;
@@ -139,7 +133,7 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
        "gradients are computed, x2 through frozen critics (input gradients only)"},
       {"gemm_kernel", dense::gemm_kernel_name()},
       {"gemm_gflops", gflops},
-      {"torch_gemm_gflops", torch_gemm_gflops()},
+      {"torch_gemm_gflops", gemm_gflops(torch_product)},
       {"floor_ms", floor_ms},
       {"efficiency", floor_ms / update},
       {"action_us", action_us},
