@@ -18,8 +18,16 @@ void copy_row(torch::Tensor& table, int64_t row, const float* values) {
   std::memcpy(table.data_ptr<float>() + row * width, values, sizeof(float) * width);
 }
 
+// out[i] = table[indices[i]], row by row: a plain copy costs less than a tensor operation's
+// dispatch, which after an update's matrix products runs from cold caches.
 void gather(const torch::Tensor& table, const torch::Tensor& indices, torch::Tensor& out) {
-  at::index_select_out(out, table, 0, indices);
+  const int64_t width = table.dim() == 1 ? 1 : table.size(1);
+  const float* from = table.data_ptr<float>();
+  const int64_t* index = indices.data_ptr<int64_t>();
+  float* to = out.data_ptr<float>();
+  for (int64_t i = 0; i < indices.numel(); ++i) {
+    std::memcpy(to + i * width, from + index[i] * width, sizeof(float) * width);
+  }
 }
 
 }  // namespace

@@ -3,14 +3,22 @@
 #include <algorithm>
 #include <cmath>
 
-#include "policies/adam_learning_rate.h"
-
 namespace guidedrl {
 
+namespace {
+
+constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kEpsilon = 1e-8;
+
+float read_float(torch::serialize::InputArchive& archive, const char* key) {
+  torch::Tensor t;
+  archive.read(key, t);
+  return t.item<float>();
+}
+
+}  // namespace
+
 DualVariable::DualVariable(double initial, double learning_rate, std::optional<double> max)
-    : log_value_(torch::full({}, std::log(initial), torch::requires_grad())),
-      max_(max),
-      optimizer_({log_value_}, torch::optim::AdamOptions(learning_rate)) {}
+    : log_value_(static_cast<float>(std::log(initial))), max_(max), learning_rate_(learning_rate) {}
 
 double DualVariable::value() const {
   const double x = std::exp(log_value());
@@ -19,33 +27,39 @@ double DualVariable::value() const {
 
 double DualVariable::update(double signal) {
   const double loss = -log_value() * signal;
-  // dJ/d(log x) = -signal: set directly, no graph needed for a scalar.
-  log_value_.mutable_grad() = torch::full({}, -signal);
-  optimizer_.step();
+  // dJ/d(log x) = -signal. The step is torch::optim::Adam's on a float scalar: its add_ and
+  // addcmul_ kernels fuse the multiply-add, its addcdiv_ does not.
+  const float g = static_cast<float>(-signal);
+  ++steps_;
+  const double bias_correction1 = 1.0 - std::pow(kBeta1, static_cast<double>(steps_));
+  const double bias_correction2 = 1.0 - std::pow(kBeta2, static_cast<double>(steps_));
+  exp_avg_ = std::fma(static_cast<float>(1.0 - kBeta1), g, exp_avg_ * static_cast<float>(kBeta1));
+  exp_avg_sq_ =
+      std::fma(static_cast<float>(1.0 - kBeta2) * g, g, exp_avg_sq_ * static_cast<float>(kBeta2));
+  const float denominator =
+      std::sqrt(exp_avg_sq_) / static_cast<float>(std::sqrt(bias_correction2)) +
+      static_cast<float>(kEpsilon);
+  log_value_ += static_cast<float>(-learning_rate_ / bias_correction1) * exp_avg_ / denominator;
   return loss;
 }
 
-void DualVariable::set_learning_rate(double learning_rate) {
-  guidedrl::set_learning_rate(optimizer_, learning_rate);
-}
-
 void DualVariable::save(torch::serialize::OutputArchive& archive) const {
-  archive.write("log_value", log_value_);
-  torch::serialize::OutputArchive adam;
-  optimizer_.save(adam);
-  archive.write("adam", adam);
+  archive.write("log_value", torch::tensor(log_value_));
+  archive.write("exp_avg", torch::tensor(exp_avg_));
+  archive.write("exp_avg_sq", torch::tensor(exp_avg_sq_));
+  archive.write("steps", torch::tensor(steps_));
+  archive.write("learning_rate", torch::tensor(learning_rate_, torch::kDouble));
 }
 
 void DualVariable::load(torch::serialize::InputArchive& archive) {
-  torch::Tensor saved;
-  archive.read("log_value", saved);
-  {
-    torch::NoGradGuard no_grad;
-    log_value_.copy_(saved);
-  }
-  torch::serialize::InputArchive adam;
-  archive.read("adam", adam);
-  optimizer_.load(adam);
+  log_value_ = read_float(archive, "log_value");
+  exp_avg_ = read_float(archive, "exp_avg");
+  exp_avg_sq_ = read_float(archive, "exp_avg_sq");
+  torch::Tensor steps, learning_rate;
+  archive.read("steps", steps);
+  archive.read("learning_rate", learning_rate);
+  steps_ = steps.item<int64_t>();
+  learning_rate_ = learning_rate.item<double>();
 }
 
 }  // namespace guidedrl

@@ -1,6 +1,8 @@
 #include "policies/flat_adam.h"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace guidedrl {
 
@@ -12,30 +14,77 @@ FlatAdam::FlatAdam(torch::nn::Module& module, double learning_rate)
 
 void FlatAdam::zero_grad() {
   parameters_.bind();
-  parameters_.gradients().zero_();
+  std::fill_n(parameters_.gradients().data_ptr<float>(), parameters_.size(), 0.0f);
 }
 
-void FlatAdam::step() {
+namespace {
+
+struct AdamCoefficients {
+  float beta1, beta2, rest1, rest2, epsilon, root_correction2, step_size;
+};
+
+// torch's lerp_(end, w): t + w (e - t) for w < 0.5, else e - (e - t)(1 - w), each fused.
+template <bool kSmallWeight>
+inline float lerp(float t, float e, float w) {
+  return kSmallWeight ? std::fma(w, e - t, t) : std::fma(-(e - t), 1.0f - w, e);
+}
+
+// torch::optim::Adam::step's float arithmetic, fused into one pass over the whole buffer:
+// m ← β1 m + (1 - β1) g, v ← β2 v + (1 - β2) g², p ← p - lr/(1 - β1ᵗ) · m / (√v/√(1 - β2ᵗ) + ε);
+// then, with kAverage, target ← lerp(target, p, w).
+template <bool kAverage, bool kSmallWeight>
+inline void adam_loop(const AdamCoefficients& c, const float* __restrict g, float* __restrict m,
+                      float* __restrict v, float* __restrict p, int64_t n, float* __restrict target,
+                      float w) {
+  for (int64_t i = 0; i < n; ++i) {
+    m[i] = m[i] * c.beta1 + c.rest1 * g[i];
+    v[i] = v[i] * c.beta2 + c.rest2 * (g[i] * g[i]);
+    p[i] += c.step_size * m[i] / (std::sqrt(v[i]) / c.root_correction2 + c.epsilon);
+    if (kAverage) target[i] = lerp<kSmallWeight>(target[i], p[i], w);
+  }
+}
+
+// Cloned for AVX-512 and AVX2: the lerp's fused multiply-adds need the hardware instruction to be
+// fast (the default clone calls fmaf, as exact but slow).
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void adam_pass(
+    const AdamCoefficients& c, const float* g, float* m, float* v, float* p, int64_t n,
+    float* target, float w) {
+  if (target == nullptr) {
+    adam_loop<false, true>(c, g, m, v, p, n, nullptr, w);
+  } else if (w < 0.5f) {
+    adam_loop<true, true>(c, g, m, v, p, n, target, w);
+  } else {
+    adam_loop<true, false>(c, g, m, v, p, n, target, w);
+  }
+}
+
+}  // namespace
+
+void FlatAdam::step() { run_step(nullptr, 0.0); }
+
+void FlatAdam::step_and_average(FlatParameters& target, double tau) {
+  target.bind();
+  if (target.size() != parameters_.size()) {
+    throw std::logic_error("FlatAdam::step_and_average: a target network of another size");
+  }
+  run_step(target.values().data_ptr<float>(), tau);
+}
+
+void FlatAdam::run_step(float* target, double tau) {
   parameters_.bind();
   ++steps_;
-  // torch::optim::Adam::step's float arithmetic, fused into one pass over the whole buffer:
-  // m ← β1 m + (1 - β1) g, v ← β2 v + (1 - β2) g², p ← p - lr/(1 - β1ᵗ) · m / (√v/√(1 - β2ᵗ) + ε).
   const double bias_correction1 = 1.0 - std::pow(kBeta1, static_cast<double>(steps_));
   const double bias_correction2 = 1.0 - std::pow(kBeta2, static_cast<double>(steps_));
-  const float beta1 = kBeta1, beta2 = kBeta2, epsilon = kEpsilon;
-  const float rest1 = 1.0 - kBeta1, rest2 = 1.0 - kBeta2;
-  const float root_correction2 = std::sqrt(bias_correction2);
-  const float step_size = -learning_rate_ / bias_correction1;
-  const float* __restrict g = parameters_.gradients().data_ptr<float>();
-  float* __restrict m = exp_avg_.data_ptr<float>();
-  float* __restrict v = exp_avg_sq_.data_ptr<float>();
-  float* __restrict p = parameters_.values().data_ptr<float>();
-  const int64_t n = parameters_.size();
-  for (int64_t i = 0; i < n; ++i) {
-    m[i] = m[i] * beta1 + rest1 * g[i];
-    v[i] = v[i] * beta2 + rest2 * (g[i] * g[i]);
-    p[i] += step_size * m[i] / (std::sqrt(v[i]) / root_correction2 + epsilon);
-  }
+  const AdamCoefficients c{static_cast<float>(kBeta1),
+                           static_cast<float>(kBeta2),
+                           static_cast<float>(1.0 - kBeta1),
+                           static_cast<float>(1.0 - kBeta2),
+                           static_cast<float>(kEpsilon),
+                           static_cast<float>(std::sqrt(bias_correction2)),
+                           static_cast<float>(-learning_rate_ / bias_correction1)};
+  adam_pass(c, parameters_.gradients().data_ptr<float>(), exp_avg_.data_ptr<float>(),
+            exp_avg_sq_.data_ptr<float>(), parameters_.values().data_ptr<float>(),
+            parameters_.size(), target, static_cast<float>(tau));
 }
 
 void FlatAdam::save(torch::serialize::OutputArchive& archive) const {

@@ -15,6 +15,9 @@ class FlatAdam {
 
   void zero_grad();
   void step();
+  // step(), and in the same pass over the buffers the Polyak average of a target network with the
+  // stepped parameters, target ← target + tau (p - target), rounded as torch's lerp_ rounds it.
+  void step_and_average(FlatParameters& target, double tau);
   double learning_rate() const { return learning_rate_; }
   void set_learning_rate(double learning_rate) { learning_rate_ = learning_rate; }
   FlatParameters& parameters() { return parameters_; }
@@ -24,6 +27,8 @@ class FlatAdam {
 
  private:
   static constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kEpsilon = 1e-8;
+  void run_step(float* target, double tau);
+
   FlatParameters parameters_;
   torch::Tensor exp_avg_, exp_avg_sq_;
   int64_t steps_ = 0;

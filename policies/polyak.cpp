@@ -15,13 +15,6 @@ void polyak_update(torch::nn::Module& target, const torch::nn::Module& source, d
   for (size_t i = 0; i < to.size(); ++i) to[i].lerp_(from[i], tau);
 }
 
-void polyak_update(FlatParameters& target, FlatParameters& source, double tau) {
-  torch::NoGradGuard no_grad;
-  target.bind();
-  source.bind();
-  target.values().lerp_(source.values(), tau);
-}
-
 void start_target_network(torch::nn::Module& target, const torch::nn::Module& source) {
   polyak_update(target, source, 1.0);
   for (auto& p : target.parameters()) p.requires_grad_(false);

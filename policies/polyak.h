@@ -2,16 +2,11 @@
 
 #include <torch/torch.h>
 
-#include "policies/flat_parameters.h"
-
 namespace guidedrl {
 
 // target <- (1 - tau) target + tau source, parameter by parameter (the modules must have the same
 // architecture). tau = 1 copies exactly and tau = 0 leaves the target exactly unchanged.
 void polyak_update(torch::nn::Module& target, const torch::nn::Module& source, double tau);
-
-// The same over flat parameter buffers: one fused loop.
-void polyak_update(FlatParameters& target, FlatParameters& source, double tau);
 
 // Starts a target network: an exact copy of `source` whose parameters autograd never tracks.
 void start_target_network(torch::nn::Module& target, const torch::nn::Module& source);

@@ -46,3 +46,25 @@ TEST_CASE("a saved dual variable continues with the same Adam state") {
   b.update(0.25);
   CHECK(b.log_value() == a.log_value());
 }
+
+TEST_CASE("a dual variable steps as torch::optim::Adam on a 0-dim float tensor, bit for bit") {
+  DualVariable x(2.0, 1e-2);
+  torch::Tensor reference = torch::full({}, std::log(2.0), torch::requires_grad());
+  torch::optim::Adam adam({reference}, torch::optim::AdamOptions(1e-2));
+  double learning_rate = 1e-2;
+  int64_t differing = 0;
+  for (int step = 1; step <= 3000; ++step) {
+    if (step % 500 == 0) {  // a learning-rate schedule, as the agents' decay
+      learning_rate *= 0.7;
+      x.set_learning_rate(learning_rate);
+      guidedrl::testing::set_adam_learning_rate(adam, learning_rate);
+    }
+    const double signal = std::sin(0.37 * step) * (1 + step % 7);
+    x.update(signal);
+    reference.mutable_grad() = torch::full({}, -signal);
+    adam.step();
+    differing += x.log_value() != reference.item<double>();
+  }
+  CHECK(differing == 0);
+  CHECK(std::abs(x.log_value() - std::log(2.0)) > 1e-3);  // it did move
+}

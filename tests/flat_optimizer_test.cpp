@@ -1,4 +1,4 @@
-// The fused update path: flat parameter buffers, FlatAdam and flat Polyak give what the
+// The fused update path: flat parameter buffers, FlatAdam and its fused Polyak give what the
 // straightforward per-tensor torch operations give, also across a checkpoint reload.
 #include <torch/torch.h>
 
@@ -78,13 +78,26 @@ TEST_CASE("backward writes the flat gradient buffer, and bind() survives a modul
   CHECK(adam.parameters().gradients().abs().sum().item<double>() > 0);
 }
 
-TEST_CASE("flat Polyak equals the per-parameter update") {
-  Mlp source = network(5), flat_target = network(6), reference_target = network(6);
-  FlatParameters source_flat(*source), target_flat(*flat_target);
-  for (int i = 0; i < 10; ++i) {
-    polyak_update(target_flat, source_flat, 0.005);
-    polyak_update(*reference_target, *source, 0.005);
+TEST_CASE("the Polyak average fused into the Adam step equals step() then the per-tensor lerp_") {
+  for (const double tau : {0.005, 0.7, 1.0}) {
+    Mlp fused_net = network(5), plain_net = network(5);
+    Mlp fused_target = network(6), plain_target = network(6);
+    FlatAdam fused(*fused_net, 1e-2), plain(*plain_net, 1e-2);
+    FlatParameters fused_target_flat(*fused_target);
+    torch::manual_seed(7);
+    for (int step = 0; step < 10; ++step) {
+      const torch::Tensor x = torch::randn({32, 7}), y = torch::randn({32, 1});
+      fused.zero_grad();
+      backward_on(fused_net, x, y);
+      fused.step_and_average(fused_target_flat, tau);
+      plain.zero_grad();
+      backward_on(plain_net, x, y);
+      plain.step();
+      polyak_update(*plain_target, *plain_net, tau);
+    }
+    INFO("tau = " << tau);
+    CHECK(max_parameter_difference(*fused_net, *plain_net) == 0.0);
+    CHECK(max_parameter_difference(*fused_target, *plain_target) == 0.0);
+    CHECK(max_parameter_difference(*fused_target, *network(6)) > 0.0);
   }
-  CHECK(max_parameter_difference(*flat_target, *reference_target) == 0.0);
-  CHECK(max_parameter_difference(*flat_target, *network(6)) > 0.0);
 }

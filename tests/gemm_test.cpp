@@ -2,7 +2,9 @@
 // a double-precision reference, for every transpose, ragged edges, several depth blocks and
 // accumulation, and bitwise the same on one thread and two.
 #include <ATen/Parallel.h>
+#include <torch/torch.h>  // before Catch: c10 defines a CHECK of its own
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
@@ -12,8 +14,16 @@
 #include "policies/networks/dense_kernels.h"
 
 using namespace guidedrl::dense;
+using guidedrl::Activation;
 
 namespace {
+
+// The AVX-512 kernel without an epilogue, as a Product.
+void avx512_product(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a,
+                    int64_t lda, const float* b, int64_t ldb, bool accumulate, float* c,
+                    int64_t ldc) {
+  avx512_sgemm(trans_a, trans_b, m, n, k, a, lda, b, ldb, accumulate, c, ldc);
+}
 
 struct Problem {
   bool trans_a, trans_b;
@@ -105,14 +115,14 @@ TEST_CASE("the AVX-512 product matches the reference and does not depend on the 
     WARN("skipped: this CPU has no AVX-512 (dense::gemm uses OpenBLAS here)");
     return;
   }
-  check_against_reference(&avx512_sgemm);
+  check_against_reference(&avx512_product);
   const int threads = at::get_num_threads();
   for (const bool trans_a : {false, true}) {
     const Problem p(trans_a, !trans_a, 512, 256, 300, 7);
     at::set_num_threads(1);
-    const std::vector<float> one = run(&avx512_sgemm, p, true);
+    const std::vector<float> one = run(&avx512_product, p, true);
     at::set_num_threads(2);
-    const std::vector<float> two = run(&avx512_sgemm, p, true);
+    const std::vector<float> two = run(&avx512_product, p, true);
     CHECK(one == two);
     CHECK(one != p.c);
   }
@@ -120,8 +130,8 @@ TEST_CASE("the AVX-512 product matches the reference and does not depend on the 
 }
 
 TEST_CASE("an empty depth writes zeros, or leaves c alone when accumulating") {
-  for (const Product product : {&gemm, &avx512_sgemm}) {
-    if (product == &avx512_sgemm && !avx512_available()) continue;
+  for (const Product product : {&gemm, &avx512_product}) {
+    if (product == &avx512_product && !avx512_available()) continue;
     Problem p(false, false, 20, 40, 0, 3);
     const std::vector<float> kept = run(product, p, true);
     CHECK(kept == p.c);
@@ -129,5 +139,94 @@ TEST_CASE("an empty depth writes zeros, or leaves c alone when accumulating") {
     CHECK(zeroed[0] == 0.0f);
     CHECK(zeroed[19 * p.ldc + 39] == 0.0f);
     CHECK(zeroed[19 * p.ldc + 40] == p.c[19 * p.ldc + 40]);  // padding
+  }
+}
+
+namespace {
+
+std::vector<float> normal_values(size_t count, unsigned seed) {
+  std::mt19937 engine(seed);
+  std::normal_distribution<float> normal;
+  std::vector<float> v(count);
+  for (float& x : v) x = normal(engine);
+  return v;
+}
+
+// The element-wise steps the epilogues fuse, as plain scalar loops.
+float activate(float z, Activation activation) {
+  const float slope = static_cast<float>(guidedrl::kLeakyReluSlope);
+  switch (activation) {
+    case Activation::kLeakyRelu:
+      return std::max(z, 0.0f) + slope * std::min(z, 0.0f);
+    case Activation::kRelu:
+      return z > 0.0f ? z : 0.0f;
+    case Activation::kTanh:
+      return std::tanh(z);
+  }
+  return z;
+}
+
+float derivative(float g, float y, Activation activation) {
+  const float slope = static_cast<float>(guidedrl::kLeakyReluSlope);
+  switch (activation) {
+    case Activation::kLeakyRelu:
+      return g * (y > 0.0f ? 1.0f : slope);
+    case Activation::kRelu:
+      return y > 0.0f ? g : 0.0f;
+    case Activation::kTanh:
+      return g * (1.0f - y * y);
+  }
+  return g;
+}
+
+}  // namespace
+
+TEST_CASE("a layer's fused bias, activation and activation derivative equal the separate loops") {
+  INFO("kernel " << gemm_kernel_name());
+  // 300 inputs: two depth blocks, so the epilogue also follows an accumulated block.
+  const int64_t rows = 37, in = 300, out = 45;
+  const std::vector<float> x = normal_values(rows * in, 1), w = normal_values(out * in, 2);
+  const std::vector<float> b = normal_values(out, 3), g = normal_values(rows * out, 4);
+  for (const Activation activation :
+       {Activation::kLeakyRelu, Activation::kRelu, Activation::kTanh}) {
+    INFO("activation " << static_cast<int>(activation));
+    for (const bool activated : {true, false}) {
+      std::vector<float> fused(rows * out), separate(rows * out);
+      linear_forward(x.data(), rows, in, w.data(), b.data(), out, activated, activation,
+                     fused.data());
+      gemm(false, true, rows, out, in, x.data(), in, w.data(), in, false, separate.data(), out);
+      for (int64_t i = 0; i < rows * out; ++i) {
+        const float z = separate[i] + b[i % out];
+        separate[i] = activated ? activate(z, activation) : z;
+      }
+      CHECK(fused == separate);
+    }
+    // The gradient into the 300-wide input of a layer fed by activated y [rows, in].
+    std::vector<float> y(rows * in);
+    for (int64_t i = 0; i < rows * in; ++i) y[i] = activate(x[i], activation);
+    std::vector<float> fused(rows * in), separate(rows * in);
+    input_gradient_through_activation(g.data(), rows, out, w.data(), in, y.data(), activation,
+                                      fused.data());
+    input_gradient(g.data(), rows, out, w.data(), in, 0, in, separate.data());
+    for (int64_t i = 0; i < rows * in; ++i) separate[i] = derivative(separate[i], y[i], activation);
+    CHECK(fused == separate);
+    const auto zeros = std::count(fused.begin(), fused.end(), 0.0f);
+    if (activation == Activation::kRelu) CHECK(zeros > rows * in / 4);  // the mask did apply
+  }
+}
+
+TEST_CASE("row sums of squares equal the sequential scalar sums bit for bit") {
+  for (const auto& [rows, width] : std::vector<std::pair<int64_t, int64_t>>{
+           {256, 256}, {37, 45}, {16, 16}, {5, 300}, {33, 7}}) {
+    INFO("rows " << rows << " width " << width);
+    const std::vector<float> h = normal_values(rows * width, 9);
+    std::vector<float> sums(rows), expected(rows);
+    row_sums_of_squares(h.data(), rows, width, sums.data());
+    for (int64_t i = 0; i < rows; ++i) {
+      float sum = 0.0f;
+      for (int64_t j = 0; j < width; ++j) sum += h[i * width + j] * h[i * width + j];
+      expected[i] = sum;
+    }
+    CHECK(sums == expected);
   }
 }

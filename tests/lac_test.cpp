@@ -1,6 +1,7 @@
 #include <torch/torch.h>
 
 #include <catch2/catch.hpp>
+#include <vector>
 
 #include "agent_test_support.h"
 #include "algorithms/lac/lac_agent.h"
@@ -68,11 +69,26 @@ TEST_CASE("LAC rejects unknown keys and bad values with the path and what is acc
 }
 
 TEST_CASE("with d = 1 the Lyapunov target is the cost exactly") {
-  const torch::Tensor cost = torch::tensor({0.3f, 1.7f, 0.0f});
-  const torch::Tensor next = torch::tensor({5.0f, 2.0f, 9.0f});
-  CHECK(torch::equal(lyapunov_target(cost, torch::ones({3}), next, 0.999), cost));
-  const torch::Tensor bootstrapped = lyapunov_target(cost, torch::zeros({3}), next, 0.5);
-  CHECK(torch::allclose(bootstrapped, torch::tensor({2.8f, 2.7f, 4.5f})));
+  const std::vector<float> cost = {0.3f, 1.7f, 0.0f}, next = {5.0f, 2.0f, 9.0f};
+  std::vector<float> y(3);
+  lyapunov_target(cost.data(), std::vector<float>(3, 1.0f).data(), next.data(), 3, 0.999, y.data());
+  CHECK(y == cost);
+  lyapunov_target(cost.data(), std::vector<float>(3, 0.0f).data(), next.data(), 3, 0.5, y.data());
+  CHECK(y[0] == Approx(2.8f));
+  CHECK(y[1] == Approx(2.7f));
+  CHECK(y[2] == Approx(4.5f));
+}
+
+TEST_CASE("the Lyapunov target equals its tensor expression bit for bit") {
+  torch::manual_seed(2);
+  const int64_t n = 1000;
+  const torch::Tensor cost = torch::rand({n}), next = torch::rand({n}) * 50.0;
+  const torch::Tensor done = (torch::rand({n}) < 0.2).to(torch::kFloat);
+  const torch::Tensor expected = cost + 0.999 * (1.0 - done) * next;
+  torch::Tensor y = torch::empty({n});
+  lyapunov_target(cost.data_ptr<float>(), done.data_ptr<float>(), next.data_ptr<float>(), n, 0.999,
+                  y.data_ptr<float>());
+  CHECK(torch::equal(y, expected));
 }
 
 TEST_CASE("only L(s', ã') carries gradient in the Lyapunov decrease") {

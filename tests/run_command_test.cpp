@@ -112,8 +112,11 @@ TEST_CASE("an injected NaN stops the run as diverged, saying where") {
 
 namespace {
 
-// Runs `config` (8 episodes) straight, and again with a SIGTERM after its second episode and
-// --resume: the two summaries must be the same. Returns the summary.
+// Runs `config` straight, and again with a SIGTERM after its second episode and --resume: the two
+// summaries must be the same. Returns the summary. The runs are long enough (kEpisodes) that the
+// signal lands well before the end, however fast the updates get.
+constexpr int kEpisodes = 24;
+
 Json check_interrupted_run_resumes_exactly(const Json& config_json) {
   TempDir dir;
   write_text(dir.file("config.json"), config_json.dump());
@@ -134,7 +137,7 @@ Json check_interrupted_run_resumes_exactly(const Json& config_json) {
   CHECK(output == "130\n");
   const Json interrupted = read_json(run + "/summary.json");
   CHECK(interrupted["status"] == "interrupted");
-  REQUIRE(interrupted["training"]["episodes"].get<int>() < 8);
+  REQUIRE(interrupted["training"]["episodes"].get<int>() < kEpisodes);
   CHECK(std::filesystem::exists(run + "/checkpoints/last/trainer.json"));
 
   const CommandResult resumed = run_guidedrl("run " + config + " --out " + run + " --resume");
@@ -142,7 +145,7 @@ Json check_interrupted_run_resumes_exactly(const Json& config_json) {
   REQUIRE(resumed.status == 0);
   CHECK(deterministic_part(read_json(run + "/summary.json")) ==
         deterministic_part(read_json(dir.file("straight/summary.json"))));
-  CHECK(line_count(read_text(run + "/progress.csv")) == 9);
+  CHECK(line_count(read_text(run + "/progress.csv")) == kEpisodes + 1);
   return read_json(dir.file("straight/summary.json"));
 }
 
@@ -150,15 +153,15 @@ Json check_interrupted_run_resumes_exactly(const Json& config_json) {
 
 TEST_CASE(
     "SIGTERM saves and reports interrupted, and --resume ends where an uninterrupted run does") {
-  check_interrupted_run_resumes_exactly(tiny_config(8));
+  check_interrupted_run_resumes_exactly(tiny_config(kEpisodes));
 }
 
 TEST_CASE("a supervised run resumes to the same safety totals as an uninterrupted one") {
-  Json config = tiny_config(8);
+  Json config = tiny_config(kEpisodes);
   // A low limit, so that the supervisor takes over in every episode.
   config["safety"] = {{"limit", {{"fraction_of_uncontrolled", 0.5}}},
                       {"supervisor", {{"trigger", 0.6}, {"release", 0.4}, {"hold", 5}}}};
   const Json summary = check_interrupted_run_resumes_exactly(config);
-  CHECK(summary["safety"]["episodes_with_intervention"] == 8);
+  CHECK(summary["safety"]["episodes_with_intervention"] == kEpisodes);
   CHECK(summary["safety"]["supervised_steps"].get<long>() > 0);
 }

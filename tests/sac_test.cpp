@@ -43,13 +43,29 @@ TEST_CASE("SAC defaults are SAC v2's, echoed into the config") {
 }
 
 TEST_CASE("the SAC target on stub critics is 1.35, and the reward when d = 1") {
-  const torch::Tensor one = torch::ones({1}), two = torch::full({1}, 2.0);
-  const torch::Tensor log_prob = torch::full({1}, -1.0), zero = torch::zeros({1});
-  const torch::Tensor y = soft_q_target(zero, zero, one, two, log_prob, 0.5, 0.9);
-  CHECK(y.item<double>() == Approx(1.35).epsilon(1e-7));
-  const torch::Tensor reward = torch::tensor({-0.7f});
-  CHECK(
-      torch::equal(soft_q_target(reward, torch::ones({1}), one, two, log_prob, 0.5, 0.9), reward));
+  const float zero = 0.0f, one = 1.0f, two = 2.0f, log_prob = -1.0f, reward = -0.7f;
+  float y = 0.0f;
+  soft_q_target(&zero, &zero, &one, &two, &log_prob, 1, 0.5, 0.9, &y);
+  CHECK(y == Approx(1.35).epsilon(1e-7));
+  soft_q_target(&zero, &zero, &two, &one, &log_prob, 1, 0.5, 0.9, &y);  // the min is Q̄2 now
+  CHECK(y == Approx(1.35).epsilon(1e-7));
+  soft_q_target(&reward, &one, &one, &two, &log_prob, 1, 0.5, 0.9, &y);
+  CHECK(y == reward);
+}
+
+TEST_CASE("the SAC target equals its tensor expression bit for bit") {
+  torch::manual_seed(3);
+  const int64_t n = 1000;
+  const torch::Tensor reward = torch::randn({n}), q1 = torch::randn({n}), q2 = torch::randn({n});
+  const torch::Tensor log_prob = torch::randn({n}),
+                      done = (torch::rand({n}) < 0.2).to(torch::kFloat);
+  const torch::Tensor expected =
+      reward + 0.99 * (1.0 - done) * (torch::min(q1, q2) - 0.37 * log_prob);
+  torch::Tensor y = torch::empty({n});
+  soft_q_target(reward.data_ptr<float>(), done.data_ptr<float>(), q1.data_ptr<float>(),
+                q2.data_ptr<float>(), log_prob.data_ptr<float>(), n, 0.37, 0.99,
+                y.data_ptr<float>());
+  CHECK(torch::equal(y, expected));
 }
 
 TEST_CASE("one SAC update moves every actor and critic parameter and the target by tau") {

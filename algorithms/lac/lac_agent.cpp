@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "policies/checkpoint_parts.h"
+#include "policies/networks/dense_kernels.h"
 #include "policies/networks/row_buffers.h"
 #include "policies/polyak.h"
 
@@ -39,9 +40,12 @@ LacOptions LacOptions::from_config(ConfigReader& block, int action_dim) {
   return o;
 }
 
-torch::Tensor lyapunov_target(const torch::Tensor& cost, const torch::Tensor& done,
-                              const torch::Tensor& next_lyapunov, double gamma) {
-  return cost + gamma * (1.0 - done) * next_lyapunov;
+void lyapunov_target(const float* cost, const float* done, const float* next_lyapunov, int64_t n,
+                     double gamma, float* target) {
+  // In float, rounded after each operation as the tensor expression c + γ (1 - d) L' is.
+  const float discount = static_cast<float>(gamma);
+  for (int64_t i = 0; i < n; ++i)
+    target[i] = cost[i] + discount * (1.0f - done[i]) * next_lyapunov[i];
 }
 
 torch::Tensor lyapunov_decrease(const torch::Tensor& next_lyapunov, const torch::Tensor& lyapunov,
@@ -72,6 +76,7 @@ LacAgent::LacAgent(const AgentSpec& spec, const LacOptions& options)
   joint_.resize(n * (obs + act));
   next_joint_.resize(joint_.size());
   lyapunov_.resize(n);
+  target_.resize(n);
   next_lyapunov_.resize(n);
   current_lyapunov_.resize(n);
   d_lyapunov_.resize(n);
@@ -90,15 +95,6 @@ std::unique_ptr<Agent> LacAgent::create(ConfigReader& block, const AgentSpec& sp
 }
 
 namespace {
-
-// L(s, a) = Σ_j h_j² of the critic's last layer, per row.
-void sum_of_squares(const float* h, int64_t rows, int64_t width, float* lyapunov) {
-  for (int64_t i = 0; i < rows; ++i) {
-    float sum = 0.0f;
-    for (int64_t j = 0; j < width; ++j) sum += h[i * width + j] * h[i * width + j];
-    lyapunov[i] = sum;
-  }
-}
 
 // ∂loss/∂h = ∂loss/∂L · 2h, per row.
 void lyapunov_backward(const float* h, const float* d_lyapunov, int64_t rows, int64_t width,
@@ -123,21 +119,25 @@ UpdateStats LacAgent::update() {
   // math, which tests/agent_reference_test.cpp holds to a plain autograd implementation.
   critic_optimizer_.zero_grad();
   actor_optimizer_.zero_grad();
-
-  // 1. Critic target: a'' ~ π_θ'(s'), y = c + γ (1 - d) L_φ'(s', a'').
+  // Both noises are drawn up front, in the order the steps use them (the same random stream as
+  // drawing each where it is used), next to the update's other tensor operations.
   draw_noise(target_noise_);
+  draw_noise(actor_noise_);
+
+  // 1. Critic target: a'' ~ π_θ'(s'), y = c + γ (1 - d) L_φ'(s', a''), where L = Σ_j h_j² of
+  //    the critic's last layer h.
   target_sample_.sample(target_actor_pass_.forward(next_s, n), rows::data(target_noise_), n);
   rows::join(next_s, obs, target_sample_.action(), act, n, next_joint_.data());
-  sum_of_squares(target_critic_pass_.forward(next_joint_.data(), n), n, width,
-                 next_lyapunov_.data());
-  const torch::Tensor target =
-      lyapunov_target(b.cost, b.done, rows::view(next_lyapunov_.data(), n), o.gamma);
-  const float* y = target.data_ptr<float>();
+  dense::row_sums_of_squares(target_critic_pass_.forward(next_joint_.data(), n), n, width,
+                             next_lyapunov_.data());
+  lyapunov_target(rows::data(b.cost), rows::data(b.done), next_lyapunov_.data(), n, o.gamma,
+                  target_.data());
+  const float* y = target_.data();
 
   // 2. Critic loss J_L = mean((L_φ(s, a) - y)²); step the critic.
   rows::join(s, obs, rows::data(b.action), act, n, joint_.data());
   const float* h = critic_pass_.forward(joint_.data(), n);
-  sum_of_squares(h, n, width, lyapunov_.data());
+  dense::row_sums_of_squares(h, n, width, lyapunov_.data());
   double critic_loss = 0.0;
   for (int64_t i = 0; i < n; ++i) {
     const float error = lyapunov_[i] - y[i];
@@ -147,27 +147,24 @@ UpdateStats LacAgent::update() {
   critic_loss /= static_cast<double>(n);
   lyapunov_backward(h, d_lyapunov_.data(), n, width, d_critic_.data());
   critic_pass_.backward(d_critic_.data(), true);
-  critic_optimizer_.step();
+  // The critic's target is averaged in the same pass (step 6): nothing reads it before then.
+  critic_optimizer_.step_and_average(target_critic_parameters_, o.tau);
 
   // 3. Δ = mean(L_φ(s', ã') - sg(L_φ(s, a)) + α3 c) with the current actor and critic;
   //    J_π = sg(λ) Δ + sg(β_H) mean(log π_θ(ã|s)); step only the actor. The actor runs once on
-  //    [s; s']; the critic's weight gradients are not computed.
-  draw_noise(actor_noise_);
+  //    [s; s']; the critic's weight gradients are not computed. Δ itself is taken in step 5,
+  //    which is the first to need it.
   std::copy_n(s, n * obs, actor_input_.begin());
   std::copy_n(next_s, n * obs, actor_input_.begin() + n * obs);
   actor_sample_.sample(actor_pass_.forward(actor_input_.data(), 2 * n), rows::data(actor_noise_),
                        2 * n);
-  sum_of_squares(critic_pass_.forward(joint_.data(), n), n, width, current_lyapunov_.data());
+  dense::row_sums_of_squares(critic_pass_.forward(joint_.data(), n), n, width,
+                             current_lyapunov_.data());
   rows::join(next_s, obs, actor_sample_.action() + n * act, act, n, next_joint_.data());
   const float* next_h = critic_pass_.forward(next_joint_.data(), n);
-  sum_of_squares(next_h, n, width, next_lyapunov_.data());
-  const double delta =
-      lyapunov_decrease(rows::view(next_lyapunov_.data(), n),
-                        rows::view(current_lyapunov_.data(), n), b.cost, lac_.alpha3)
-          .item<double>();
+  dense::row_sums_of_squares(next_h, n, width, next_lyapunov_.data());
   const double lambda = lambda_.value(), beta = entropy_weight_.value();
   const double mean_log_prob = rows::mean(actor_sample_.log_prob(), n);
-  const double actor_loss = lambda * delta + beta * mean_log_prob;
   // ∂J_π/∂L(s', ã') = λ/n back to ã' (the action columns of the critic's input); ∂J_π/∂log π =
   // β/n on the rows of s.
   std::fill_n(d_lyapunov_.begin(), n, static_cast<float>(lambda / n));
@@ -178,15 +175,18 @@ UpdateStats LacAgent::update() {
   std::fill_n(d_log_prob_.begin() + n, n, 0.0f);
   actor_sample_.backward(d_action_.data(), d_log_prob_.data(), d_heads_.data());
   actor_pass_.backward(d_heads_.data(), true);
-  actor_optimizer_.step();
+  actor_optimizer_.step_and_average(target_actor_parameters_, o.tau);  // and step 6's average
 
   // 4. Entropy weight: J_β = -mean(log β_H · sg(log π + H̄)).
   const double entropy_weight_loss = update_entropy_weight(mean_log_prob);
   // 5. Multiplier: J_λ = -log λ · sg(Δ).
+  const double delta =
+      lyapunov_decrease(rows::view(next_lyapunov_.data(), n),
+                        rows::view(current_lyapunov_.data(), n), b.cost, lac_.alpha3)
+          .item<double>();
+  const double actor_loss = lambda * delta + beta * mean_log_prob;
   const double lambda_loss = lambda_.update(delta);
-  // 6. Targets of actor and critic.
-  polyak_update(target_actor_parameters_, actor_optimizer_.parameters(), o.tau);
-  polyak_update(target_critic_parameters_, critic_optimizer_.parameters(), o.tau);
+  // 6. Polyak averages of the targets: done in the optimiser steps above.
 
   return {{"critic_loss", critic_loss},
           {"actor_loss", actor_loss},

@@ -24,9 +24,9 @@ struct LacOptions {
   static LacOptions from_config(ConfigReader& block, int action_dim);
 };
 
-// Critic target y = c + γ (1 - d) L'(s', a''), all [B].
-torch::Tensor lyapunov_target(const torch::Tensor& cost, const torch::Tensor& done,
-                              const torch::Tensor& next_lyapunov, double gamma);
+// Critic target y = c + γ (1 - d) L'(s', a''), each of the n rows.
+void lyapunov_target(const float* cost, const float* done, const float* next_lyapunov, int64_t n,
+                     double gamma, float* target);
 // Lyapunov decrease Δ = mean(L(s', ã') - sg(L(s, a)) + α3 c): only L(s', ã') carries gradient.
 torch::Tensor lyapunov_decrease(const torch::Tensor& next_lyapunov, const torch::Tensor& lyapunov,
                                 const torch::Tensor& cost, double alpha3);
@@ -66,7 +66,7 @@ class LacAgent : public OffPolicyAgent {
   SquashedGaussianPass actor_sample_, target_sample_;
   std::vector<float> actor_input_;         // [2B, obs]: s, then s'
   std::vector<float> joint_, next_joint_;  // [B, obs + A]: (s, a) and (s', a')
-  std::vector<float> lyapunov_, next_lyapunov_, current_lyapunov_, d_lyapunov_;  // [B]
+  std::vector<float> target_, lyapunov_, next_lyapunov_, current_lyapunov_, d_lyapunov_;  // [B]
   std::vector<float> d_critic_;                         // [B, critic output]
   std::vector<float> d_action_, d_log_prob_, d_heads_;  // [2B, A], [2B], [2B, 2A]
 };

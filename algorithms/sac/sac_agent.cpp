@@ -2,6 +2,7 @@
 #include "algorithms/sac/sac_agent.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "policies/checkpoint_parts.h"
 #include "policies/networks/row_buffers.h"
@@ -15,12 +16,16 @@ SacOptions SacOptions::from_config(ConfigReader& block, int action_dim) {
   return o;
 }
 
-torch::Tensor soft_q_target(const torch::Tensor& reward, const torch::Tensor& done,
-                            const torch::Tensor& next_q1, const torch::Tensor& next_q2,
-                            const torch::Tensor& next_log_prob, double entropy_weight,
-                            double gamma) {
-  return reward +
-         gamma * (1.0 - done) * (torch::min(next_q1, next_q2) - entropy_weight * next_log_prob);
+void soft_q_target(const float* reward, const float* done, const float* next_q1,
+                   const float* next_q2, const float* next_log_prob, int64_t n,
+                   double entropy_weight, double gamma, float* target) {
+  // In float, rounded after each operation as the tensor expression is; min propagates NaN.
+  const float discount = static_cast<float>(gamma), beta = static_cast<float>(entropy_weight);
+  for (int64_t i = 0; i < n; ++i) {
+    const float q1 = next_q1[i], q2 = next_q2[i];
+    const float q = q1 < q2 || std::isnan(q1) ? q1 : q2;
+    target[i] = reward[i] + discount * (1.0f - done[i]) * (q - beta * next_log_prob[i]);
+  }
 }
 
 SacAgent::SacAgent(const AgentSpec& spec, const SacOptions& options)
@@ -41,6 +46,7 @@ SacAgent::SacAgent(const AgentSpec& spec, const SacOptions& options)
   const int64_t n = options.common.batch_size, obs = spec.observation_dim, act = spec.action_dim;
   joint_.resize(n * (obs + act));
   next_joint_.resize(joint_.size());
+  target_.resize(n);
   d_q1_.resize(n);
   d_q2_.resize(n);
   d_log_prob_.resize(n);
@@ -69,16 +75,19 @@ UpdateStats SacAgent::update() {
   // by tests/agent_reference_test.cpp.
   critic_optimizer_.zero_grad();
   actor_optimizer_.zero_grad();
+  // Both noises are drawn up front, in the order the steps use them (the same random stream as
+  // drawing each where it is used), next to the update's other tensor operations.
+  draw_noise(target_noise_);
+  draw_noise(actor_noise_);
 
   // 1. Target: a' ~ π_θ(s'), y = r + γ (1 - d) (min_j Q̄_j(s', a') - β_H log π(a'|s')).
-  draw_noise(target_noise_);
   target_sample_.sample(actor_pass_.forward(next_s, n), rows::data(target_noise_), n);
   rows::join(next_s, obs, target_sample_.action(), act, n, next_joint_.data());
-  const torch::Tensor target =
-      soft_q_target(b.reward, b.done, rows::view(target_q1_pass_.forward(next_joint_.data(), n), n),
-                    rows::view(target_q2_pass_.forward(next_joint_.data(), n), n),
-                    rows::view(target_sample_.log_prob(), n), beta, o.gamma);
-  const float* y = target.data_ptr<float>();
+  const float* next_q1 = target_q1_pass_.forward(next_joint_.data(), n);
+  soft_q_target(rows::data(b.reward), rows::data(b.done), next_q1,
+                target_q2_pass_.forward(next_joint_.data(), n), target_sample_.log_prob(), n, beta,
+                o.gamma, target_.data());
+  const float* y = target_.data();
 
   // 2. Critic loss Σ_j mean((Q_j(s, a) - y)²); one optimiser for both.
   rows::join(s, obs, rows::data(b.action), act, n, joint_.data());
@@ -95,11 +104,11 @@ UpdateStats SacAgent::update() {
   const double critic_loss = (critic_loss1 + critic_loss2) / static_cast<double>(n);
   q1_pass_.backward(d_q1_.data(), true);
   q2_pass_.backward(d_q2_.data(), true);
-  critic_optimizer_.step();
+  // The critics' target is averaged in the same pass (step 5): nothing reads it before then.
+  critic_optimizer_.step_and_average(target_critic_parameters_, o.tau);
 
   // 3. Actor loss mean(sg(β_H) log π(ã|s) - min_j Q_j(s, ã)), ã reparameterised; the critics'
   //    weight gradients are not computed.
-  draw_noise(actor_noise_);
   actor_sample_.sample(actor_pass_.forward(s, n), rows::data(actor_noise_), n);
   rows::join(s, obs, actor_sample_.action(), act, n, next_joint_.data());
   const float* a1 = q1_pass_.forward(next_joint_.data(), n);
@@ -125,8 +134,7 @@ UpdateStats SacAgent::update() {
 
   // 4. Entropy weight: J_β = -mean(log β_H · sg(log π + H̄)).
   const double entropy_weight_loss = update_entropy_weight(mean_log_prob);
-  // 5. Polyak on the critics.
-  polyak_update(target_critic_parameters_, critic_optimizer_.parameters(), o.tau);
+  // 5. Polyak on the critics: done in the critic step above.
 
   return {{"critic_loss", critic_loss},
           {"actor_loss", actor_loss},

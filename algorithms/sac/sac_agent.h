@@ -21,11 +21,10 @@ struct SacOptions {
   static SacOptions from_config(ConfigReader& block, int action_dim);
 };
 
-// Soft target y = r + γ (1 - d) (min(Q̄1, Q̄2)(s', a') - β_H log π(a'|s')), all [B].
-torch::Tensor soft_q_target(const torch::Tensor& reward, const torch::Tensor& done,
-                            const torch::Tensor& next_q1, const torch::Tensor& next_q2,
-                            const torch::Tensor& next_log_prob, double entropy_weight,
-                            double gamma);
+// Soft target y = r + γ (1 - d) (min(Q̄1, Q̄2)(s', a') - β_H log π(a'|s')), each of the n rows.
+void soft_q_target(const float* reward, const float* done, const float* next_q1,
+                   const float* next_q2, const float* next_log_prob, int64_t n,
+                   double entropy_weight, double gamma, float* target);
 
 class SacAgent : public OffPolicyAgent {
  public:
@@ -54,9 +53,9 @@ class SacAgent : public OffPolicyAgent {
   // The update's hand-written passes and their buffers, allocated once.
   MlpPass actor_pass_, q1_pass_, q2_pass_, target_q1_pass_, target_q2_pass_;
   SquashedGaussianPass actor_sample_, target_sample_;
-  std::vector<float> joint_, next_joint_;              // [B, obs + A]
-  std::vector<float> d_q1_, d_q2_, d_log_prob_;        // [B]
-  std::vector<float> d_action_, d_action2_, d_heads_;  // [B, A], [B, A], [B, 2A]
+  std::vector<float> joint_, next_joint_;                 // [B, obs + A]
+  std::vector<float> target_, d_q1_, d_q2_, d_log_prob_;  // [B]
+  std::vector<float> d_action_, d_action2_, d_heads_;     // [B, A], [B, A], [B, 2A]
 };
 
 }  // namespace guidedrl

@@ -4,11 +4,10 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <stdexcept>
 #include <vector>
 
-// Only the functions marked GUIDEDRL_AVX512 use AVX-512 instructions, so that the rest of the
-// program, and every inline function this file instantiates, still runs on CPUs without them.
-#define GUIDEDRL_AVX512 __attribute__((target("avx512f,fma")))
+#include "policies/networks/avx512_transpose.h"
 
 namespace guidedrl::dense {
 
@@ -23,32 +22,6 @@ constexpr int64_t kDepthBlock = 256;
 
 GUIDEDRL_AVX512 inline __mmask16 first_lanes(int64_t count) {
   return count >= 16 ? __mmask16(0xFFFF) : count <= 0 ? __mmask16(0) : __mmask16((1u << count) - 1);
-}
-
-// Transposes the 16 × 16 block in `rows` in place: afterwards rows[t][i] is the old rows[i][t].
-GUIDEDRL_AVX512 inline void transpose_16x16(__m512 rows[16]) {
-  __m512 t[16];
-  for (int i = 0; i < 16; i += 2) {
-    t[i] = _mm512_unpacklo_ps(rows[i], rows[i + 1]);
-    t[i + 1] = _mm512_unpackhi_ps(rows[i], rows[i + 1]);
-  }
-  for (int i = 0; i < 16; i += 4) {
-    rows[i] = _mm512_shuffle_ps(t[i], t[i + 2], _MM_SHUFFLE(1, 0, 1, 0));
-    rows[i + 1] = _mm512_shuffle_ps(t[i], t[i + 2], _MM_SHUFFLE(3, 2, 3, 2));
-    rows[i + 2] = _mm512_shuffle_ps(t[i + 1], t[i + 3], _MM_SHUFFLE(1, 0, 1, 0));
-    rows[i + 3] = _mm512_shuffle_ps(t[i + 1], t[i + 3], _MM_SHUFFLE(3, 2, 3, 2));
-  }
-  // rows[4q + c] now holds, in 128-bit lane l, element c of rows 4q..4q+3 at columns 4l..4l+3.
-  for (int q = 0; q < 2; ++q) {
-    for (int c = 0; c < 4; ++c) {
-      t[8 * q + c] = _mm512_shuffle_f32x4(rows[8 * q + c], rows[8 * q + 4 + c], 0x88);
-      t[8 * q + 4 + c] = _mm512_shuffle_f32x4(rows[8 * q + c], rows[8 * q + 4 + c], 0xdd);
-    }
-  }
-  for (int c = 0; c < 8; ++c) {
-    rows[c] = _mm512_shuffle_f32x4(t[c], t[8 + c], 0x88);
-    rows[8 + c] = _mm512_shuffle_f32x4(t[c], t[8 + c], 0xdd);
-  }
 }
 
 // out[kk stride + j] = in[j ld + kk] for j < count (zero for count <= j < 16) and kk < depth:
@@ -106,11 +79,54 @@ GUIDEDRL_AVX512 void pack_a_block(bool trans_a, const float* a, int64_t lda, int
   transpose_rows(a + i0 * lda + k0, lda, rows, kc, block, kTileRows, tile);
 }
 
-// c[rows, cols] (+)= block · panel over kc, the panel's rows `panel_stride` apart; the loops over
-// the tile are unrolled so that the accumulators stay in registers.
+// The epilogue of one tile: `bias` and `y` point at its first column (and row).
+struct TileEpilogue {
+  Epilogue::Kind kind;
+  const float* bias;
+  const float* y;
+  int64_t ldy;
+  float slope;
+};
+
+// One row of a tile through the epilogue: the selects and operand orders are those of the scalar
+// loops in dense_kernels.cpp (std::max(z, 0) is max_ps(0, z)), so the results are bitwise theirs.
+GUIDEDRL_AVX512 inline __m512 finish(const TileEpilogue& e, __m512 value, __m512 bias,
+                                     const float* y, __mmask16 lanes) {
+  using Kind = Epilogue::Kind;
+  const __m512 zero = _mm512_setzero_ps();
+  switch (e.kind) {
+    case Kind::kNone:
+      return value;
+    case Kind::kBias:
+      return _mm512_add_ps(value, bias);
+    case Kind::kBiasLeakyRelu: {
+      const __m512 z = _mm512_add_ps(value, bias);
+      return _mm512_add_ps(_mm512_max_ps(zero, z),
+                           _mm512_mul_ps(_mm512_set1_ps(e.slope), _mm512_min_ps(zero, z)));
+    }
+    case Kind::kBiasRelu:
+      return _mm512_max_ps(_mm512_add_ps(value, bias), zero);
+    case Kind::kLeakyReluDerivative: {
+      const __mmask16 positive =
+          _mm512_cmp_ps_mask(_mm512_maskz_loadu_ps(lanes, y), zero, _CMP_GT_OQ);
+      return _mm512_mul_ps(
+          value, _mm512_mask_blend_ps(positive, _mm512_set1_ps(e.slope), _mm512_set1_ps(1.0f)));
+    }
+    case Kind::kReluDerivative: {
+      const __mmask16 positive =
+          _mm512_cmp_ps_mask(_mm512_maskz_loadu_ps(lanes, y), zero, _CMP_GT_OQ);
+      return _mm512_maskz_mov_ps(positive, value);
+    }
+  }
+  return value;
+}
+
+// c[rows, cols] (+)= block · panel over kc, the panel's rows `panel_stride` apart, through the
+// epilogue when there is one; the loops over the tile are unrolled so that the accumulators stay
+// in registers.
 GUIDEDRL_AVX512 void multiply_tile(int64_t kc, const float* block, const float* panel,
                                    int64_t panel_stride, float* c, int64_t ldc, int64_t rows,
-                                   int64_t cols, bool accumulate) {
+                                   int64_t cols, bool accumulate, const TileEpilogue* epilogue) {
   __m512 low[kTileRows], high[kTileRows];
 #pragma GCC unroll 12
   for (int r = 0; r < kTileRows; ++r) low[r] = high[r] = _mm512_setzero_ps();
@@ -126,6 +142,26 @@ GUIDEDRL_AVX512 void multiply_tile(int64_t kc, const float* block, const float* 
     panel += panel_stride;
   }
   const __mmask16 low_lanes = first_lanes(cols), high_lanes = first_lanes(cols - 16);
+  if (epilogue != nullptr) {
+    const bool biased = epilogue->bias != nullptr;
+    const __m512 bias_low =
+        biased ? _mm512_maskz_loadu_ps(low_lanes, epilogue->bias) : _mm512_setzero_ps();
+    const __m512 bias_high =
+        biased ? _mm512_maskz_loadu_ps(high_lanes, epilogue->bias + 16) : _mm512_setzero_ps();
+    for (int r = 0; r < kTileRows && r < rows; ++r) {
+      const float* y = epilogue->y == nullptr ? nullptr : epilogue->y + r * epilogue->ldy;
+      float* row = c + r * ldc;
+      if (accumulate) {  // the earlier depth blocks' sums
+        low[r] = _mm512_add_ps(low[r], _mm512_maskz_loadu_ps(low_lanes, row));
+        high[r] = _mm512_add_ps(high[r], _mm512_maskz_loadu_ps(high_lanes, row + 16));
+      }
+      _mm512_mask_storeu_ps(row, low_lanes, finish(*epilogue, low[r], bias_low, y, low_lanes));
+      _mm512_mask_storeu_ps(
+          row + 16, high_lanes,
+          finish(*epilogue, high[r], bias_high, y == nullptr ? nullptr : y + 16, high_lanes));
+    }
+    return;
+  }
 #pragma GCC unroll 12
   for (int r = 0; r < kTileRows; ++r) {
     if (r >= rows) break;
@@ -144,8 +180,11 @@ GUIDEDRL_AVX512 void multiply_tile(int64_t kc, const float* block, const float* 
 bool avx512_available() { return __builtin_cpu_supports("avx512f"); }
 
 void avx512_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a,
-                  int64_t lda, const float* b, int64_t ldb, bool accumulate, float* c,
-                  int64_t ldc) {
+                  int64_t lda, const float* b, int64_t ldb, bool accumulate, float* c, int64_t ldc,
+                  const Epilogue& epilogue) {
+  if (accumulate && epilogue.kind != Epilogue::Kind::kNone) {
+    throw std::logic_error("avx512_sgemm: an epilogue needs a product that does not accumulate");
+  }
   if (m == 0 || n == 0) return;
   if (k == 0) {
     if (!accumulate) {
@@ -173,6 +212,7 @@ void avx512_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, c
                    packed_b + p * kc * kTileCols);
     }
     const bool add = accumulate || k0 > 0;
+    const bool finishing = k0 + kc == k && epilogue.kind != Epilogue::Kind::kNone;
     at::parallel_for(0, blocks, grain, [&](int64_t first, int64_t last) {
       thread_local std::vector<float> packed_a(kDepthBlock * kTileRows);
       for (int64_t block = first; block < last; ++block) {
@@ -182,9 +222,13 @@ void avx512_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, c
           const bool direct = in_place(p);
           const float* panel =
               direct ? b + k0 * ldb + p * kTileCols : packed_b + p * kc * kTileCols;
-          multiply_tile(kc, packed_a.data(), panel, direct ? ldb : kTileCols,
-                        c + i0 * ldc + p * kTileCols, ldc, rows,
-                        std::min(kTileCols, n - p * kTileCols), add);
+          const int64_t j0 = p * kTileCols;
+          const TileEpilogue tile{
+              epilogue.kind, epilogue.bias == nullptr ? nullptr : epilogue.bias + j0,
+              epilogue.y == nullptr ? nullptr : epilogue.y + i0 * epilogue.ldy + j0, epilogue.ldy,
+              epilogue.slope};
+          multiply_tile(kc, packed_a.data(), panel, direct ? ldb : kTileCols, c + i0 * ldc + j0,
+                        ldc, rows, std::min(kTileCols, n - j0), add, finishing ? &tile : nullptr);
         }
       }
     });

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "policies/networks/avx512_gemm.h"
+#include "policies/networks/avx512_rows.h"
 
 namespace guidedrl::dense {
 
@@ -42,13 +43,17 @@ void gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const flo
               accumulate ? 1.0f : 0.0f, c, ldc);
 }
 
-void matmul_transposed_weight(const float* x, int64_t rows, int64_t in, const float* w, int64_t out,
-                              float* y) {
-  gemm(false, true, rows, out, in, x, in, w, in, false, y, out);
-}
-
 // The loops below are written to vectorise (restrict pointers, selects instead of branches):
 // a branch on the sign of 65 536 activations mispredicts half the time.
+
+namespace {
+
+// db += one row of g.
+inline void add_row(const float* g, int64_t out, float* db) {
+  const float* __restrict grad = g;
+  float* __restrict bias = db;
+  for (int64_t j = 0; j < out; ++j) bias[j] += grad[j];
+}
 
 void add_bias_activate(float* y, int64_t rows, int64_t out, const float* b, bool activate,
                        Activation activation) {
@@ -81,6 +86,28 @@ void add_bias_activate(float* y, int64_t rows, int64_t out, const float* b, bool
   }
 }
 
+// Whether gemm() sends this product to the AVX-512 kernel, which can fuse an epilogue.
+bool fuses(int64_t n) { return n > 16 && use_avx512(); }
+
+}  // namespace
+
+void linear_forward(const float* x, int64_t rows, int64_t in, const float* w, const float* b,
+                    int64_t out, bool activate, Activation activation, float* y) {
+  using Kind = Epilogue::Kind;
+  if (fuses(out) && (!activate || activation != Activation::kTanh)) {
+    Epilogue e;
+    e.kind = !activate                              ? Kind::kBias
+             : activation == Activation::kLeakyRelu ? Kind::kBiasLeakyRelu
+                                                    : Kind::kBiasRelu;
+    e.bias = b;
+    e.slope = static_cast<float>(kLeakyReluSlope);
+    avx512_sgemm(false, true, rows, out, in, x, in, w, in, false, y, out, e);
+    return;
+  }
+  gemm(false, true, rows, out, in, x, in, w, in, false, y, out);
+  add_bias_activate(y, rows, out, b, activate, activation);
+}
+
 void activation_backward(float* g, const float* y, int64_t rows, int64_t out, bool activate,
                          Activation activation, float* db) {
   const float slope = static_cast<float>(kLeakyReluSlope);
@@ -101,11 +128,24 @@ void activation_backward(float* g, const float* y, int64_t rows, int64_t out, bo
           break;
       }
     }
-    if (db != nullptr) {
-      float* __restrict bias = db;
-      for (int64_t j = 0; j < out; ++j) bias[j] += grad[j];
-    }
+    if (db != nullptr) add_row(grad, out, db);
   }
+}
+
+void row_sums_of_squares(const float* h, int64_t rows, int64_t width, float* out) {
+  if (avx512_available()) {
+    avx512_row_sums_of_squares(h, rows, width, out);
+    return;
+  }
+  for (int64_t i = 0; i < rows; ++i) {
+    float sum = 0.0f;
+    for (int64_t j = 0; j < width; ++j) sum += h[i * width + j] * h[i * width + j];
+    out[i] = sum;
+  }
+}
+
+void accumulate_bias_gradient(const float* g, int64_t rows, int64_t out, float* db) {
+  for (int64_t i = 0; i < rows; ++i) add_row(g + i * out, out, db);
 }
 
 void accumulate_weight_gradient(const float* g, int64_t rows, int64_t out, const float* x,
@@ -116,6 +156,23 @@ void accumulate_weight_gradient(const float* g, int64_t rows, int64_t out, const
 void input_gradient(const float* g, int64_t rows, int64_t out, const float* w, int64_t in,
                     int64_t first, int64_t count, float* dx) {
   gemm(false, false, rows, count, out, g, out, w + first, in, false, dx, count);
+}
+
+void input_gradient_through_activation(const float* g, int64_t rows, int64_t out, const float* w,
+                                       int64_t in, const float* y, Activation activation,
+                                       float* dx) {
+  if (fuses(in) && activation != Activation::kTanh) {
+    Epilogue e;
+    e.kind = activation == Activation::kLeakyRelu ? Epilogue::Kind::kLeakyReluDerivative
+                                                  : Epilogue::Kind::kReluDerivative;
+    e.y = y;
+    e.ldy = in;
+    e.slope = static_cast<float>(kLeakyReluSlope);
+    avx512_sgemm(false, false, rows, in, out, g, out, w, in, false, dx, in, e);
+    return;
+  }
+  input_gradient(g, rows, out, w, in, 0, in, dx);
+  activation_backward(dx, y, rows, in, true, activation, nullptr);
 }
 
 }  // namespace guidedrl::dense

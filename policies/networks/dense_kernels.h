@@ -19,20 +19,27 @@ const char* gemm_kernel_name();
 void gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
           const float* b, int64_t ldb, bool accumulate, float* c, int64_t ldc);
 
-// y[rows, out] = x[rows, in] · wᵀ (no bias).
-void matmul_transposed_weight(const float* x, int64_t rows, int64_t in, const float* w, int64_t out,
-                              float* y);
-// y += b on every row, then the activation in place (`activate` false: bias only).
-void add_bias_activate(float* y, int64_t rows, int64_t out, const float* b, bool activate,
-                       Activation activation);
+// A layer: y[rows, out] = act(x[rows, in] · wᵀ + b) (`activate` false: bias only). Where the
+// AVX-512 product runs it, the bias and a piecewise-linear activation are applied as it stores y.
+void linear_forward(const float* x, int64_t rows, int64_t in, const float* w, const float* b,
+                    int64_t out, bool activate, Activation activation, float* y);
 // g ← g ⊙ act′ given the activation's output y, and db += Σ_rows g (unless db is null).
 void activation_backward(float* g, const float* y, int64_t rows, int64_t out, bool activate,
                          Activation activation, float* db);
+// out[i] = Σ_j h[i, j]² (in float, j in order).
+void row_sums_of_squares(const float* h, int64_t rows, int64_t width, float* out);
+// db += Σ_rows g, row after row.
+void accumulate_bias_gradient(const float* g, int64_t rows, int64_t out, float* db);
 // dw[out, in] += g[rows, out]ᵀ · x[rows, in].
 void accumulate_weight_gradient(const float* g, int64_t rows, int64_t out, const float* x,
                                 int64_t in, float* dw);
 // dx[rows, count] = g[rows, out] · w[:, first : first + count] (w has `in` columns).
 void input_gradient(const float* g, int64_t rows, int64_t out, const float* w, int64_t in,
                     int64_t first, int64_t count, float* dx);
+// dx[rows, in] = (g[rows, out] · w) ⊙ act′ given y[rows, in], the activated output that fed the
+// layer: the gradient one layer further down, before its bias gradient. Fused as linear_forward.
+void input_gradient_through_activation(const float* g, int64_t rows, int64_t out, const float* w,
+                                       int64_t in, const float* y, Activation activation,
+                                       float* dx);
 
 }  // namespace guidedrl::dense

@@ -30,10 +30,9 @@ const float* MlpPass::forward(const float* x, int64_t rows) {
   const auto& layers = network_.layers();
   for (size_t l = 0; l < layers.size(); ++l) {
     float* y = outputs_[l].data();
-    dense::matmul_transposed_weight(x, rows, widths_[l], layers[l]->weight.data_ptr<float>(),
-                                    widths_[l + 1], y);
-    dense::add_bias_activate(y, rows, widths_[l + 1], layers[l]->bias.data_ptr<float>(),
-                             activated(l), network_.activation());
+    dense::linear_forward(x, rows, widths_[l], layers[l]->weight.data_ptr<float>(),
+                          layers[l]->bias.data_ptr<float>(), widths_[l + 1], activated(l),
+                          network_.activation(), y);
     x = y;
   }
   return x;
@@ -46,8 +45,14 @@ void MlpPass::backward(float* d_output, bool weight_gradients, float* d_input, i
   for (size_t l = layers.size(); l-- > 0;) {
     const int64_t in = widths_[l], out = widths_[l + 1];
     float* db = weight_gradients ? layers[l]->bias.mutable_grad().data_ptr<float>() : nullptr;
-    dense::activation_backward(g, outputs_[l].data(), rows_, out, activated(l),
-                               network_.activation(), db);
+    // Below the top layer, g already carries this layer's activation derivative: the input
+    // gradient of the layer above applied it.
+    if (l + 1 == layers.size()) {
+      dense::activation_backward(g, outputs_[l].data(), rows_, out, activated(l),
+                                 network_.activation(), db);
+    } else if (db != nullptr) {
+      dense::accumulate_bias_gradient(g, rows_, out, db);
+    }
     const float* x = l == 0 ? input_ : outputs_[l - 1].data();
     if (weight_gradients) {
       dense::accumulate_weight_gradient(g, rows_, out, x, in,
@@ -61,7 +66,12 @@ void MlpPass::backward(float* d_output, bool weight_gradients, float* d_input, i
       break;
     }
     float* next = g == gradient_.data() ? next_gradient_.data() : gradient_.data();
-    dense::input_gradient(g, rows_, out, w, in, 0, in, next);
+    if (activated(l - 1)) {
+      dense::input_gradient_through_activation(g, rows_, out, w, in, outputs_[l - 1].data(),
+                                               network_.activation(), next);
+    } else {
+      dense::input_gradient(g, rows_, out, w, in, 0, in, next);
+    }
     g = next;
   }
 }

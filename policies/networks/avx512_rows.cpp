@@ -1,0 +1,38 @@
+#include "policies/networks/avx512_rows.h"
+
+#include <immintrin.h>
+
+#include "policies/networks/avx512_transpose.h"
+
+namespace guidedrl::dense {
+
+GUIDEDRL_AVX512 void avx512_row_sums_of_squares(const float* h, int64_t rows, int64_t width,
+                                                float* out) {
+  int64_t i0 = 0;
+  // 16 rows at a time, one per lane: 16 × 16 blocks transposed so that a register holds one
+  // column of the 16 rows.
+  for (; i0 + 16 <= rows; i0 += 16) {
+    __m512 sum = _mm512_setzero_ps();
+    int64_t j = 0;
+    for (; j + 16 <= width; j += 16) {
+      __m512 block[16];
+      for (int r = 0; r < 16; ++r) block[r] = _mm512_loadu_ps(h + (i0 + r) * width + j);
+      transpose_16x16(block);
+      for (int t = 0; t < 16; ++t) sum = _mm512_add_ps(sum, _mm512_mul_ps(block[t], block[t]));
+    }
+    _mm512_storeu_ps(out + i0, sum);
+    for (int r = 0; r < 16; ++r) {
+      for (int64_t jj = j; jj < width; ++jj) {
+        const float x = h[(i0 + r) * width + jj];
+        out[i0 + r] += x * x;
+      }
+    }
+  }
+  for (; i0 < rows; ++i0) {
+    float sum = 0.0f;
+    for (int64_t j = 0; j < width; ++j) sum += h[i0 * width + j] * h[i0 * width + j];
+    out[i0] = sum;
+  }
+}
+
+}  // namespace guidedrl::dense
