@@ -53,6 +53,11 @@ void DualVariable::save(torch::serialize::OutputArchive& archive) const {
 
 void DualVariable::load(torch::serialize::InputArchive& archive) {
   log_value_ = read_float(archive, "log_value");
+  torch::Tensor probe;
+  if (!archive.try_read("exp_avg", probe)) {
+    load_torch_adam(archive);
+    return;
+  }
   exp_avg_ = read_float(archive, "exp_avg");
   exp_avg_sq_ = read_float(archive, "exp_avg_sq");
   torch::Tensor steps, learning_rate;
@@ -60,6 +65,25 @@ void DualVariable::load(torch::serialize::InputArchive& archive) {
   archive.read("learning_rate", learning_rate);
   steps_ = steps.item<int64_t>();
   learning_rate_ = learning_rate.item<double>();
+}
+
+void DualVariable::load_torch_adam(torch::serialize::InputArchive& archive) {
+  // Checkpoints written before the scalar Adam (revisions up to fb7450c) hold torch's optimiser:
+  // load it onto a stand-in parameter and take over its moments and step count. The learning
+  // rate stays the constructed one, as it did then (the agents set it before every update).
+  torch::serialize::InputArchive saved;
+  archive.read("adam", saved);
+  torch::Tensor parameter = torch::zeros({}, torch::requires_grad());
+  torch::optim::Adam adam({parameter});
+  adam.load(saved);
+  exp_avg_ = exp_avg_sq_ = 0.0f;
+  steps_ = 0;
+  const auto found = adam.state().find(c10::guts::to_string(parameter.unsafeGetTensorImpl()));
+  if (found == adam.state().end()) return;  // saved before its first step
+  const auto& state = static_cast<const torch::optim::AdamParamState&>(*found->second);
+  exp_avg_ = state.exp_avg().item<float>();
+  exp_avg_sq_ = state.exp_avg_sq().item<float>();
+  steps_ = state.step();
 }
 
 }  // namespace guidedrl

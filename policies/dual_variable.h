@@ -27,6 +27,8 @@ class DualVariable {
   void load(torch::serialize::InputArchive& archive);
 
  private:
+  void load_torch_adam(torch::serialize::InputArchive& archive);
+
   float log_value_;
   std::optional<double> max_;
   double learning_rate_;

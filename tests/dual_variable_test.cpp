@@ -68,3 +68,28 @@ TEST_CASE("a dual variable steps as torch::optim::Adam on a 0-dim float tensor, 
   CHECK(differing == 0);
   CHECK(std::abs(x.log_value() - std::log(2.0)) > 1e-3);  // it did move
 }
+
+TEST_CASE("a dual variable checkpointed with torch's Adam state (up to fb7450c) resumes exactly") {
+  torch::Tensor reference = torch::full({}, std::log(3.0), torch::requires_grad());
+  torch::optim::Adam adam({reference}, torch::optim::AdamOptions(0.02));
+  const auto step = [&](double signal) {
+    reference.mutable_grad() = torch::full({}, -signal);
+    adam.step();
+  };
+  for (int i = 0; i < 5; ++i) step(0.3 * i - 0.5);
+  // The old format: the log value, and the optimiser's own archive.
+  torch::serialize::OutputArchive out, saved_adam;
+  out.write("log_value", reference.detach().clone());
+  adam.save(saved_adam);
+  out.write("adam", saved_adam);
+  torch::serialize::InputArchive in = reread(out);
+  DualVariable x(1.0, 0.02);
+  x.load(in);
+  CHECK(x.log_value() == reference.item<double>());
+  for (int i = 0; i < 20; ++i) {
+    const double signal = std::cos(0.7 * i);
+    x.update(signal);
+    step(signal);
+    CHECK(x.log_value() == reference.item<double>());
+  }
+}
