@@ -91,16 +91,17 @@ TEST_CASE("the Lyapunov target equals its tensor expression bit for bit") {
   CHECK(torch::equal(y, expected));
 }
 
-TEST_CASE("only L(s', ã') carries gradient in the Lyapunov decrease") {
-  const torch::Tensor theta = torch::tensor({0.5f, -1.0f}, torch::requires_grad());
-  const torch::Tensor next = theta.square() * 3.0;  // stands for L(s', ã(θ))
-  const torch::Tensor now = theta.exp();            // would move θ if not stopped
-  const torch::Tensor cost = theta.abs();
-  const torch::Tensor delta = lyapunov_decrease(next, now, cost, 0.995);
-  CHECK(delta.item<float>() ==
-        Approx((0.75 + 3.0 - std::exp(0.5) - std::exp(-1.0) + 0.995 * 1.5) / 2));
-  const torch::Tensor grad = torch::autograd::grad({delta}, {theta})[0];
-  CHECK(torch::allclose(grad, torch::tensor({1.5f, -3.0f})));  // d mean(3θ²)/dθ = 3θ
+TEST_CASE("the Lyapunov decrease is mean(L' - L + alpha3 c), bit for bit the tensor expression") {
+  const std::vector<float> next = {0.75f, 3.0f}, now = {1.5f, 0.25f}, cost = {1.0f, 2.0f};
+  CHECK(lyapunov_decrease(next.data(), now.data(), cost.data(), 2, 0.5) ==
+        Approx((0.75 - 1.5 + 0.5 + 3.0 - 0.25 + 1.0) / 2));
+  for (const int64_t n : {1, 7, 255, 256, 1000}) {
+    const torch::Tensor l_next = torch::rand({n}) * 50.0, l_now = torch::rand({n}) * 50.0;
+    const torch::Tensor c = torch::rand({n});
+    const float expected = (l_next - l_now + 0.995 * c).mean().item<float>();
+    CHECK(static_cast<float>(lyapunov_decrease(l_next.data_ptr<float>(), l_now.data_ptr<float>(),
+                                               c.data_ptr<float>(), n, 0.995)) == expected);
+  }
 }
 
 TEST_CASE("one LAC update moves every actor and critic parameter and the targets by tau") {

@@ -2,6 +2,7 @@
 #include "algorithms/lac/lac_agent.h"
 
 #include <algorithm>
+#include <vector>
 
 #include "policies/checkpoint_parts.h"
 #include "policies/networks/dense_kernels.h"
@@ -48,9 +49,14 @@ void lyapunov_target(const float* cost, const float* done, const float* next_lya
     target[i] = cost[i] + discount * (1.0f - done[i]) * next_lyapunov[i];
 }
 
-torch::Tensor lyapunov_decrease(const torch::Tensor& next_lyapunov, const torch::Tensor& lyapunov,
-                                const torch::Tensor& cost, double alpha3) {
-  return (next_lyapunov - lyapunov.detach() + alpha3 * cost.detach()).mean();
+double lyapunov_decrease(const float* next_lyapunov, const float* lyapunov, const float* cost,
+                         int64_t n, double alpha3) {
+  // The terms in float, rounded as the tensor expression L' - L + α3 c is; their mean by torch's
+  // own reduction (its summation order), so that Δ is the expression's to the bit.
+  std::vector<float> terms(static_cast<size_t>(n));
+  const float weight = static_cast<float>(alpha3);
+  for (int64_t i = 0; i < n; ++i) terms[i] = (next_lyapunov[i] - lyapunov[i]) + cost[i] * weight;
+  return torch::from_blob(terms.data(), {n}).mean().item<double>();
 }
 
 LacAgent::LacAgent(const AgentSpec& spec, const LacOptions& options)
@@ -180,10 +186,8 @@ UpdateStats LacAgent::update() {
   // 4. Entropy weight: J_β = -mean(log β_H · sg(log π + H̄)).
   const double entropy_weight_loss = update_entropy_weight(mean_log_prob);
   // 5. Multiplier: J_λ = -log λ · sg(Δ).
-  const double delta =
-      lyapunov_decrease(rows::view(next_lyapunov_.data(), n),
-                        rows::view(current_lyapunov_.data(), n), b.cost, lac_.alpha3)
-          .item<double>();
+  const double delta = lyapunov_decrease(next_lyapunov_.data(), current_lyapunov_.data(),
+                                         rows::data(b.cost), n, lac_.alpha3);
   const double actor_loss = lambda * delta + beta * mean_log_prob;
   const double lambda_loss = lambda_.update(delta);
   // 6. Polyak averages of the targets: done in the optimiser steps above.

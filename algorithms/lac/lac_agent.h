@@ -27,9 +27,10 @@ struct LacOptions {
 // Critic target y = c + γ (1 - d) L'(s', a''), each of the n rows.
 void lyapunov_target(const float* cost, const float* done, const float* next_lyapunov, int64_t n,
                      double gamma, float* target);
-// Lyapunov decrease Δ = mean(L(s', ã') - sg(L(s, a)) + α3 c): only L(s', ã') carries gradient.
-torch::Tensor lyapunov_decrease(const torch::Tensor& next_lyapunov, const torch::Tensor& lyapunov,
-                                const torch::Tensor& cost, double alpha3);
+// Lyapunov decrease Δ = mean(L(s', ã') - L(s, a) + α3 c) over the n rows. In the actor loss only
+// L(s', ã') carries gradient (LacAgent::update applies it by hand).
+double lyapunov_decrease(const float* next_lyapunov, const float* lyapunov, const float* cost,
+                         int64_t n, double alpha3);
 
 class LacAgent : public OffPolicyAgent {
  public:

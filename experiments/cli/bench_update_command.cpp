@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -33,19 +34,30 @@ double elapsed_seconds(Clock::time_point start) {
 
 using Product = std::function<void(const torch::Tensor&, const torch::Tensor&, torch::Tensor&)>;
 
-// The rate of a 256³ matrix product c = a b, median over repetitions [GFLOP/s].
-double gemm_gflops(const Product& product) {
-  const torch::Tensor a = torch::randn({256, 256}), b = torch::randn({256, 256});
-  torch::Tensor c = torch::empty({256, 256});
-  for (int i = 0; i < 20; ++i) product(a, b, c);
-  std::vector<double> seconds;
-  for (int r = 0; r < 30; ++r) {
-    const auto start = Clock::now();
-    for (int i = 0; i < 20; ++i) product(a, b, c);
-    seconds.push_back(elapsed_seconds(start) / 20);
+// The time of a 256³ matrix product c = a b, sampled in rounds.
+class GemmTimer {
+ public:
+  explicit GemmTimer(Product product)
+      : product_(std::move(product)),
+        a_(torch::randn({256, 256})),
+        b_(torch::randn({256, 256})),
+        c_(torch::empty({256, 256})) {
+    time(20, false);  // packing buffers, page faults
   }
-  return 2.0 * 256 * 256 * 256 / median(seconds) / 1e9;
-}
+  // Runs `products` products, and keeps their mean time as a sample when `sample`.
+  void time(int products, bool sample = true) {
+    const auto start = Clock::now();
+    for (int i = 0; i < products; ++i) product_(a_, b_, c_);
+    if (sample) samples_.push_back(elapsed_seconds(start) / products);
+  }
+  // The median rate [GFLOP/s].
+  double gflops() const { return 2.0 * 256 * 256 * 256 / median(samples_) / 1e9; }
+
+ private:
+  Product product_;
+  torch::Tensor a_, b_, c_;
+  std::vector<double> samples_;
+};
 
 // The product the passes call (dense::gemm), the floor's reference.
 void pass_product(const torch::Tensor& a, const torch::Tensor& b, torch::Tensor& c) {
@@ -58,10 +70,20 @@ void torch_product(const torch::Tensor& a, const torch::Tensor& b, torch::Tensor
   at::mm_out(c, a, b);
 }
 
+// LibTorch's product rate, measured on its own after the updates [GFLOP/s].
+double torch_gemm_gflops() {
+  GemmTimer timer(torch_product);
+  for (int r = 0; r < 30; ++r) timer.time(20);
+  return timer.gflops();
+}
+
+// Timed updates between two samples of the floor's product rate.
+constexpr int kUpdatesPerRound = 8;
+
 struct BenchUpdateArguments {
   std::string agent = "lac";
   int observation_dim = 16;  // the paper's guided observation
-  int updates = 40;
+  int updates = 200;
   int warmup = 5;
 };
 
@@ -93,11 +115,21 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
   }
 
   for (int i = 0; i < args.warmup; ++i) agent->update();
+  // Updates and the floor's product alternate in short rounds, so that both are timed under the
+  // same machine conditions: on a shared VM the speed drifts within seconds. Each round starts
+  // with an untimed call of its own, so that neither is timed on caches the other one filled.
+  GemmTimer pass_gemm(pass_product);
   std::vector<double> update_ms;
-  for (int i = 0; i < args.updates; ++i) {
-    const auto start = Clock::now();
+  while (static_cast<int>(update_ms.size()) < args.updates) {
     agent->update();
-    update_ms.push_back(1e3 * elapsed_seconds(start));
+    for (int i = 0; i < kUpdatesPerRound && static_cast<int>(update_ms.size()) < args.updates;
+         ++i) {
+      const auto start = Clock::now();
+      agent->update();
+      update_ms.push_back(1e3 * elapsed_seconds(start));
+    }
+    pass_gemm.time(1, false);
+    pass_gemm.time(20);
   }
 
   const torch::Tensor obs = torch::randn({args.observation_dim}, generator);
@@ -115,7 +147,7 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
   const double action_us = time_actions(false);
   const double action_deterministic_us = time_actions(true);
 
-  const double gflops = gemm_gflops(pass_product);
+  const double gflops = pass_gemm.gflops();
   const double gflop = agent->update_flops() / 1e9;
   const double update = median(update_ms);
   const double floor_ms = 1e3 * gflop / gflops;
@@ -133,7 +165,7 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
        "gradients are computed, x2 through frozen critics (input gradients only)"},
       {"gemm_kernel", dense::gemm_kernel_name()},
       {"gemm_gflops", gflops},
-      {"torch_gemm_gflops", gemm_gflops(torch_product)},
+      {"torch_gemm_gflops", torch_gemm_gflops()},
       {"floor_ms", floor_ms},
       {"efficiency", floor_ms / update},
       {"action_us", action_us},

@@ -18,11 +18,6 @@ inline void join(const float* left, int64_t left_columns, const float* right, in
   }
 }
 
-// A tensor view of `count` floats (no copy; valid while they are), for reading only.
-inline torch::Tensor view(const float* values, int64_t count) {
-  return torch::from_blob(const_cast<float*>(values), {count});
-}
-
 // A contiguous float tensor's data, checked (replay batches and noise are such tensors).
 inline const float* data(const torch::Tensor& tensor) {
   TORCH_CHECK(tensor.is_contiguous() && tensor.scalar_type() == torch::kFloat,
