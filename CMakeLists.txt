@@ -69,10 +69,17 @@ guidedrl_library(guidedrl_algorithms algorithms)
 target_link_libraries(guidedrl_algorithms PUBLIC guidedrl_policies)
 guidedrl_library(guidedrl_experiments experiments)
 target_link_libraries(guidedrl_experiments PUBLIC guidedrl_envs guidedrl_algorithms CLI11::CLI11)
-execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-                OUTPUT_VARIABLE GUIDEDRL_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-target_compile_definitions(guidedrl_experiments PRIVATE GUIDEDRL_VERSION="${PROJECT_VERSION}"
-                           GUIDEDRL_GIT_REVISION="${GUIDEDRL_GIT_REVISION}")
+target_compile_definitions(guidedrl_experiments PRIVATE GUIDEDRL_VERSION="${PROJECT_VERSION}")
+# The revision that run directories record is read at every build, not once at configure time:
+# a binary rebuilt after a commit must not report the commit it was configured at.
+set(GUIDEDRL_GENERATED ${CMAKE_BINARY_DIR}/generated)
+add_custom_target(guidedrl_git_revision
+                  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+                          -DOUTPUT=${GUIDEDRL_GENERATED}/guidedrl_git_revision.h
+                          -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/git_revision.cmake
+                  BYPRODUCTS ${GUIDEDRL_GENERATED}/guidedrl_git_revision.h VERBATIM)
+add_dependencies(guidedrl_experiments guidedrl_git_revision)
+target_include_directories(guidedrl_experiments PRIVATE ${GUIDEDRL_GENERATED})
 
 # Links the objects of every component library, so that all name registrations are kept.
 function(guidedrl_link_components target)

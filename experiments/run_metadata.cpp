@@ -8,12 +8,10 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "guidedrl_git_revision.h"  // generated at build time
 
 namespace guidedrl {
 
-#ifndef GUIDEDRL_GIT_REVISION
-#define GUIDEDRL_GIT_REVISION "unknown"
-#endif
 #ifndef GUIDEDRL_VERSION
 #define GUIDEDRL_VERSION "0.0.0"
 #endif
