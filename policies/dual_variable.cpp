@@ -53,12 +53,12 @@ void DualVariable::save(torch::serialize::OutputArchive& archive) const {
 
 void DualVariable::load(torch::serialize::InputArchive& archive) {
   log_value_ = read_float(archive, "log_value");
-  torch::Tensor probe;
-  if (!archive.try_read("exp_avg", probe)) {
+  torch::Tensor exp_avg;
+  if (!archive.try_read("exp_avg", exp_avg)) {
     load_torch_adam(archive);
     return;
   }
-  exp_avg_ = read_float(archive, "exp_avg");
+  exp_avg_ = exp_avg.item<float>();
   exp_avg_sq_ = read_float(archive, "exp_avg_sq");
   torch::Tensor steps, learning_rate;
   archive.read("steps", steps);
