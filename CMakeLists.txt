@@ -55,7 +55,8 @@ set_source_files_properties(policies/networks/dense_kernels.cpp PROPERTIES COMPI
 # the separate loops do, which GCC's default contraction of a * b + c into an FMA would not.
 set_source_files_properties(policies/networks/avx512_gemm.cpp PROPERTIES COMPILE_OPTIONS
                             "${OpenMP_CXX_FLAGS};-Wno-maybe-uninitialized;-ffp-contract=off")
-set_source_files_properties(policies/networks/avx512_rows.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(policies/networks/avx512_rows.cpp
+                            policies/networks/avx512_narrow_gemm.cpp PROPERTIES COMPILE_OPTIONS
                             "-Wno-maybe-uninitialized;-ffp-contract=off")
 # Adam's square root vectorises only when it need not set errno (its argument is never negative).
 # Its AVX clones must not contract a * b + c into one rounding that the tensor arithmetic it

@@ -1,6 +1,6 @@
 // The network passes' matrix product: the AVX-512 kernel and the dispatching dense::gemm against
 // a double-precision reference, for every transpose, ragged edges, several depth blocks and
-// accumulation, and bitwise the same on one thread and two.
+// accumulation, and bitwise the same on one thread and two; the narrow kernel bitwise the wide.
 #include <ATen/Parallel.h>
 #include <torch/torch.h>  // before Catch: c10 defines a CHECK of its own
 
@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "policies/networks/avx512_gemm.h"
+#include "policies/networks/avx512_narrow_gemm.h"
 #include "policies/networks/dense_kernels.h"
 
 using namespace guidedrl::dense;
@@ -85,7 +86,8 @@ std::vector<float> run(Product product, const Problem& p, bool accumulate) {
 // that cut every tile and depth block.
 const std::vector<std::vector<int64_t>> kShapes = {
     {256, 256, 256}, {512, 256, 17}, {256, 17, 512}, {2, 256, 512}, {37, 45, 300},
-    {13, 33, 19},    {1, 17, 1},     {29, 61, 600},  {12, 32, 16},  {5, 100, 257}};
+    {13, 33, 19},    {1, 17, 1},     {29, 61, 600},  {12, 32, 16},  {5, 100, 257},
+    {512, 2, 256},   {256, 1, 256},  {70, 2, 600},   {1, 1, 5}};
 
 void check_against_reference(Product product) {
   unsigned seed = 1;
@@ -127,6 +129,37 @@ TEST_CASE("the AVX-512 product matches the reference and does not depend on the 
     CHECK(one != p.c);
   }
   at::set_num_threads(threads);
+}
+
+TEST_CASE("the narrow product sums as the AVX-512 product, bit for bit, also as a transpose") {
+  if (!avx512_available()) {
+    WARN("skipped: this CPU has no AVX-512 (dense::gemm uses OpenBLAS here)");
+    return;
+  }
+  // m x n x k with n <= 2, computed directly, and with m and n swapped, as its transpose.
+  const std::vector<std::vector<int64_t>> shapes = {{512, 2, 256}, {256, 1, 256}, {70, 2, 600},
+                                                    {1, 2, 17},    {65, 1, 64},   {3, 2, 257}};
+  unsigned seed = 100;
+  for (const auto& shape : shapes) {
+    for (int t = 0; t < 4; ++t) {
+      for (const bool accumulate : {false, true}) {
+        const bool ta = t & 1, tb = t & 2;
+        INFO("m " << shape[0] << " n " << shape[1] << " k " << shape[2] << " trans_a " << ta
+                  << " trans_b " << tb << " accumulate " << accumulate);
+        const Problem direct(ta, tb, shape[0], shape[1], shape[2], seed++);
+        std::vector<float> narrow = direct.c;
+        avx512_narrow_sgemm(ta, tb, direct.m, direct.n, direct.k, direct.a.data(), direct.lda,
+                            direct.b.data(), direct.ldb, accumulate, narrow.data(), direct.ldc);
+        CHECK(narrow == run(&avx512_product, direct, accumulate));
+        // c[n, m] = op(a) op(b) computed as cᵀ = op(b)ᵀ op(a)ᵀ.
+        const Problem wide(ta, tb, shape[1], shape[0], shape[2], seed++);
+        std::vector<float> transposed = wide.c;
+        avx512_narrow_sgemm(!tb, !ta, wide.n, wide.m, wide.k, wide.b.data(), wide.ldb,
+                            wide.a.data(), wide.lda, accumulate, transposed.data(), wide.ldc, true);
+        CHECK(transposed == run(&avx512_product, wide, accumulate));
+      }
+    }
+  }
 }
 
 TEST_CASE("an empty depth writes zeros, or leaves c alone when accumulating") {

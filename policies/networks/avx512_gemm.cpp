@@ -20,31 +20,6 @@ constexpr int64_t kTileRows = 12;
 constexpr int64_t kTileCols = 32;
 constexpr int64_t kDepthBlock = 256;
 
-GUIDEDRL_AVX512 inline __mmask16 first_lanes(int64_t count) {
-  return count >= 16 ? __mmask16(0xFFFF) : count <= 0 ? __mmask16(0) : __mmask16((1u << count) - 1);
-}
-
-// out[kk stride + j] = in[j ld + kk] for j < count (zero for count <= j < 16) and kk < depth:
-// `count` rows of a row-major matrix become columns, 16 × 16 at a time in registers.
-GUIDEDRL_AVX512 void transpose_rows(const float* in, int64_t ld, int64_t count, int64_t depth,
-                                    float* out, int64_t stride, __mmask16 store_lanes) {
-  int64_t kk = 0;
-  for (; kk + 16 <= depth; kk += 16) {
-    __m512 rows[16];
-    for (int j = 0; j < 16; ++j) {
-      rows[j] = j < count ? _mm512_loadu_ps(in + j * ld + kk) : _mm512_setzero_ps();
-    }
-    transpose_16x16(rows);
-    for (int t = 0; t < 16; ++t)
-      _mm512_mask_storeu_ps(out + (kk + t) * stride, store_lanes, rows[t]);
-  }
-  for (; kk < depth; ++kk) {
-    for (int64_t j = 0; j < 16 && (store_lanes >> j & 1); ++j) {
-      out[kk * stride + j] = j < count ? in[j * ld + kk] : 0.0f;
-    }
-  }
-}
-
 // panel[kk][j] = op(b)(k0 + kk, j0 + j), zero beyond the last column.
 GUIDEDRL_AVX512 void pack_b_panel(bool trans_b, const float* b, int64_t ldb, int64_t k0, int64_t kc,
                                   int64_t j0, int64_t cols, float* panel) {

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "policies/networks/avx512_gemm.h"
+#include "policies/networks/avx512_narrow_gemm.h"
 #include "policies/networks/avx512_rows.h"
 
 namespace guidedrl::dense {
@@ -34,9 +35,19 @@ const char* gemm_kernel_name() { return use_avx512() ? "avx512" : "openblas"; }
 
 void gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
           const float* b, int64_t ldb, bool accumulate, float* c, int64_t ldc) {
-  if (n > 16 && use_avx512()) {
-    avx512_sgemm(trans_a, trans_b, m, n, k, a, lda, b, ldb, accumulate, c, ldc);
-    return;
+  if (use_avx512()) {
+    if (n <= kNarrowMaxColumns) {
+      avx512_narrow_sgemm(trans_a, trans_b, m, n, k, a, lda, b, ldb, accumulate, c, ldc);
+      return;
+    }
+    if (m <= kNarrowMaxColumns) {  // as its transpose, cᵀ = op(b)ᵀ · op(a)ᵀ
+      avx512_narrow_sgemm(!trans_b, !trans_a, n, m, k, b, ldb, a, lda, accumulate, c, ldc, true);
+      return;
+    }
+    if (n > 16) {
+      avx512_sgemm(trans_a, trans_b, m, n, k, a, lda, b, ldb, accumulate, c, ldc);
+      return;
+    }
   }
   cblas_sgemm(CblasRowMajor, trans_a ? CblasTrans : CblasNoTrans,
               trans_b ? CblasTrans : CblasNoTrans, m, n, k, 1.0f, a, lda, b, ldb,

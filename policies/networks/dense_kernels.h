@@ -14,8 +14,10 @@ namespace guidedrl::dense {
 // GUIDEDRL_GEMM is "blas". Throws InputError for any other value than "auto" and "blas".
 const char* gemm_kernel_name();
 
-// c[m, n] = op(a) · op(b) (+ c when `accumulate`), row-major; op(x) is xᵀ when trans_x. Columns
-// of at most 16 go to BLAS whatever the kernel: they would leave most of a 32-wide tile empty.
+// c[m, n] = op(a) · op(b) (+ c when `accumulate`), row-major; op(x) is xᵀ when trans_x. With the
+// AVX-512 kernel, products of at most two columns or rows take its narrow variant
+// (avx512_narrow_gemm.h); 3 to 16 columns stay on BLAS, which sums them in an order of its own
+// (the committed results carry it) and whose tiles suit them better than a 32-wide one.
 void gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
           const float* b, int64_t ldb, bool accumulate, float* c, int64_t ldc);
 
