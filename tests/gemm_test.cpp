@@ -1,6 +1,7 @@
 // The network passes' matrix product: the AVX-512 kernel and the dispatching dense::gemm against
 // a double-precision reference, for every transpose, ragged edges, several depth blocks and
-// accumulation, and bitwise the same on one thread and two; the narrow kernel bitwise the wide.
+// accumulation, and bitwise the same on one thread and two; the narrow kernel bitwise the wide;
+// the element-wise kernels bitwise their scalar loops.
 #include <ATen/Parallel.h>
 #include <torch/torch.h>  // before Catch: c10 defines a CHECK of its own
 
@@ -261,5 +262,19 @@ TEST_CASE("row sums of squares equal the sequential scalar sums bit for bit") {
       expected[i] = sum;
     }
     CHECK(sums == expected);
+  }
+}
+
+TEST_CASE("a bias gradient equals the sequential column sums bit for bit, whatever db held") {
+  for (const auto& [rows, width] : std::vector<std::pair<int64_t, int64_t>>{
+           {512, 256}, {256, 17}, {37, 300}, {1, 2}, {3, 129}}) {
+    INFO("rows " << rows << " width " << width);
+    const std::vector<float> g = normal_values(rows * width, 11);
+    std::vector<float> db(width, 7.0f), expected(width, 0.0f);
+    bias_gradient(g.data(), rows, width, db.data());
+    for (int64_t i = 0; i < rows; ++i) {
+      for (int64_t j = 0; j < width; ++j) expected[j] += g[i * width + j];
+    }
+    CHECK(db == expected);
   }
 }

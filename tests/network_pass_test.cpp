@@ -48,7 +48,7 @@ TEST_CASE("MlpPass gives MlpImpl's output, weight gradients and chosen input gra
   (y * upstream).sum().backward();
   std::vector<torch::Tensor> expected;
   for (const auto& p : network->parameters()) expected.push_back(p.grad().clone());
-  flat.gradients().zero_();
+  flat.gradients().fill_(7.0f);  // the pass replaces what the buffer holds: no zero_grad()
 
   MlpPass pass(*network, rows);
   const std::vector<float> input = values(x);
@@ -64,11 +64,11 @@ TEST_CASE("MlpPass gives MlpImpl's output, weight gradients and chosen input gra
   CHECK(max_difference(tensor(d_input.data(), {rows, 2}), x.grad().narrow(1, 3, 2)) < 1e-6);
 
   SECTION("without weight gradients the parameters' gradients stay untouched") {
-    flat.gradients().zero_();
+    flat.gradients().fill_(7.0f);
     pass.forward(input.data(), rows);
     d_output = values(upstream);
     pass.backward(d_output.data(), false, d_input.data(), 0, 2);
-    CHECK(flat.gradients().abs().max().item<double>() == 0.0);
+    CHECK((flat.gradients() == 7.0f).all().item<bool>());
     CHECK(max_difference(tensor(d_input.data(), {rows, 2}), x.grad().narrow(1, 0, 2)) < 1e-6);
   }
 }

@@ -123,8 +123,6 @@ UpdateStats LacAgent::update() {
   const float* next_s = rows::data(b.next_observation);
   // The passes below are hand-written (MlpPass, SquashedGaussianPass); the comments give the
   // math, which tests/agent_reference_test.cpp holds to a plain autograd implementation.
-  critic_optimizer_.zero_grad();
-  actor_optimizer_.zero_grad();
   // Both noises are drawn up front, in the order the steps use them (the same random stream as
   // drawing each where it is used), next to the update's other tensor operations.
   draw_noise(target_noise_);

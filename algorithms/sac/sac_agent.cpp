@@ -73,8 +73,6 @@ UpdateStats SacAgent::update() {
   const float* next_s = rows::data(b.next_observation);
   // Hand-written passes (MlpPass, SquashedGaussianPass), held to a plain autograd implementation
   // by tests/agent_reference_test.cpp.
-  critic_optimizer_.zero_grad();
-  actor_optimizer_.zero_grad();
   // Both noises are drawn up front, in the order the steps use them (the same random stream as
   // drawing each where it is used), next to the update's other tensor operations.
   draw_noise(target_noise_);

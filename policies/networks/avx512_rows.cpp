@@ -35,4 +35,25 @@ GUIDEDRL_AVX512 void avx512_row_sums_of_squares(const float* h, int64_t rows, in
   }
 }
 
+GUIDEDRL_AVX512 void avx512_add_column_sums(const float* x, int64_t rows, int64_t width,
+                                            float* sums) {
+  // Eight registers of 16 columns at a time: eight independent chains of additions.
+  constexpr int64_t kVectors = 8;
+  for (int64_t j0 = 0; j0 < width; j0 += 16 * kVectors) {
+    __mmask16 lanes[kVectors];
+    __m512 sum[kVectors];
+    for (int64_t v = 0; v < kVectors; ++v) {
+      lanes[v] = first_lanes(width - j0 - 16 * v);
+      sum[v] = _mm512_maskz_loadu_ps(lanes[v], sums + j0 + 16 * v);
+    }
+    for (int64_t i = 0; i < rows; ++i) {
+      const float* row = x + i * width + j0;
+      for (int64_t v = 0; v < kVectors; ++v)
+        sum[v] = _mm512_add_ps(sum[v], _mm512_maskz_loadu_ps(lanes[v], row + 16 * v));
+    }
+    for (int64_t v = 0; v < kVectors; ++v)
+      _mm512_mask_storeu_ps(sums + j0 + 16 * v, lanes[v], sum[v]);
+  }
+}
+
 }  // namespace guidedrl::dense

@@ -59,13 +59,6 @@ void gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const flo
 
 namespace {
 
-// db += one row of g.
-inline void add_row(const float* g, int64_t out, float* db) {
-  const float* __restrict grad = g;
-  float* __restrict bias = db;
-  for (int64_t j = 0; j < out; ++j) bias[j] += grad[j];
-}
-
 void add_bias_activate(float* y, int64_t rows, int64_t out, const float* b, bool activate,
                        Activation activation) {
   const float slope = static_cast<float>(kLeakyReluSlope);
@@ -122,25 +115,23 @@ void linear_forward(const float* x, int64_t rows, int64_t in, const float* w, co
 void activation_backward(float* g, const float* y, int64_t rows, int64_t out, bool activate,
                          Activation activation, float* db) {
   const float slope = static_cast<float>(kLeakyReluSlope);
-  for (int64_t i = 0; i < rows; ++i) {
+  for (int64_t i = 0; activate && i < rows; ++i) {
     float* __restrict grad = g + i * out;
     const float* __restrict value = y + i * out;
-    if (activate) {
-      // The derivative from the output: leaky ReLU keeps the sign, as torch's in-place backward.
-      switch (activation) {
-        case Activation::kLeakyRelu:
-          for (int64_t j = 0; j < out; ++j) grad[j] *= value[j] > 0.0f ? 1.0f : slope;
-          break;
-        case Activation::kRelu:
-          for (int64_t j = 0; j < out; ++j) grad[j] = value[j] > 0.0f ? grad[j] : 0.0f;
-          break;
-        case Activation::kTanh:
-          for (int64_t j = 0; j < out; ++j) grad[j] *= 1.0f - value[j] * value[j];
-          break;
-      }
+    // The derivative from the output: leaky ReLU keeps the sign, as torch's in-place backward.
+    switch (activation) {
+      case Activation::kLeakyRelu:
+        for (int64_t j = 0; j < out; ++j) grad[j] *= value[j] > 0.0f ? 1.0f : slope;
+        break;
+      case Activation::kRelu:
+        for (int64_t j = 0; j < out; ++j) grad[j] = value[j] > 0.0f ? grad[j] : 0.0f;
+        break;
+      case Activation::kTanh:
+        for (int64_t j = 0; j < out; ++j) grad[j] *= 1.0f - value[j] * value[j];
+        break;
     }
-    if (db != nullptr) add_row(grad, out, db);
   }
+  if (db != nullptr) bias_gradient(g, rows, out, db);
 }
 
 void row_sums_of_squares(const float* h, int64_t rows, int64_t width, float* out) {
@@ -155,13 +146,22 @@ void row_sums_of_squares(const float* h, int64_t rows, int64_t width, float* out
   }
 }
 
-void accumulate_bias_gradient(const float* g, int64_t rows, int64_t out, float* db) {
-  for (int64_t i = 0; i < rows; ++i) add_row(g + i * out, out, db);
+void bias_gradient(const float* g, int64_t rows, int64_t out, float* db) {
+  std::fill_n(db, out, 0.0f);
+  if (avx512_available()) {
+    avx512_add_column_sums(g, rows, out, db);
+    return;
+  }
+  for (int64_t i = 0; i < rows; ++i) {
+    const float* __restrict grad = g + i * out;
+    float* __restrict bias = db;
+    for (int64_t j = 0; j < out; ++j) bias[j] += grad[j];
+  }
 }
 
-void accumulate_weight_gradient(const float* g, int64_t rows, int64_t out, const float* x,
-                                int64_t in, float* dw) {
-  gemm(true, false, out, in, rows, g, out, x, in, true, dw, in);
+void weight_gradient(const float* g, int64_t rows, int64_t out, const float* x, int64_t in,
+                     float* dw) {
+  gemm(true, false, out, in, rows, g, out, x, in, false, dw, in);
 }
 
 void input_gradient(const float* g, int64_t rows, int64_t out, const float* w, int64_t in,

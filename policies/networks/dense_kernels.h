@@ -25,16 +25,16 @@ void gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const flo
 // AVX-512 product runs it, the bias and a piecewise-linear activation are applied as it stores y.
 void linear_forward(const float* x, int64_t rows, int64_t in, const float* w, const float* b,
                     int64_t out, bool activate, Activation activation, float* y);
-// g ← g ⊙ act′ given the activation's output y, and db += Σ_rows g (unless db is null).
+// g ← g ⊙ act′ given the activation's output y, and db = Σ_rows g (unless db is null).
 void activation_backward(float* g, const float* y, int64_t rows, int64_t out, bool activate,
                          Activation activation, float* db);
 // out[i] = Σ_j h[i, j]² (in float, j in order).
 void row_sums_of_squares(const float* h, int64_t rows, int64_t width, float* out);
-// db += Σ_rows g, row after row.
-void accumulate_bias_gradient(const float* g, int64_t rows, int64_t out, float* db);
-// dw[out, in] += g[rows, out]ᵀ · x[rows, in].
-void accumulate_weight_gradient(const float* g, int64_t rows, int64_t out, const float* x,
-                                int64_t in, float* dw);
+// db = Σ_rows g, row after row from zero.
+void bias_gradient(const float* g, int64_t rows, int64_t out, float* db);
+// dw[out, in] = g[rows, out]ᵀ · x[rows, in].
+void weight_gradient(const float* g, int64_t rows, int64_t out, const float* x, int64_t in,
+                     float* dw);
 // dx[rows, count] = g[rows, out] · w[:, first : first + count] (w has `in` columns).
 void input_gradient(const float* g, int64_t rows, int64_t out, const float* w, int64_t in,
                     int64_t first, int64_t count, float* dx);

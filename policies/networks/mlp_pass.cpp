@@ -51,12 +51,12 @@ void MlpPass::backward(float* d_output, bool weight_gradients, float* d_input, i
       dense::activation_backward(g, outputs_[l].data(), rows_, out, activated(l),
                                  network_.activation(), db);
     } else if (db != nullptr) {
-      dense::accumulate_bias_gradient(g, rows_, out, db);
+      dense::bias_gradient(g, rows_, out, db);
     }
     const float* x = l == 0 ? input_ : outputs_[l - 1].data();
     if (weight_gradients) {
-      dense::accumulate_weight_gradient(g, rows_, out, x, in,
-                                        layers[l]->weight.mutable_grad().data_ptr<float>());
+      dense::weight_gradient(g, rows_, out, x, in,
+                             layers[l]->weight.mutable_grad().data_ptr<float>());
     }
     const float* w = layers[l]->weight.data_ptr<float>();
     if (l == 0) {

@@ -20,9 +20,9 @@ class MlpPass {
   // address and every layer's output for backward(), until the next forward().
   const float* forward(const float* x, int64_t rows);
   // Back-propagates d_output = ∂loss/∂output [rows, output_dim] (used as scratch) through the
-  // last forward(). With `weight_gradients`, adds ∂loss/∂(weights, biases) to the parameters'
-  // .grad(). With d_input, writes ∂loss/∂x for the input columns [first_input, first_input +
-  // input_count) to d_input [rows, input_count].
+  // last forward(). With `weight_gradients`, writes ∂loss/∂(weights, biases) to the parameters'
+  // .grad(), replacing what they held (no zero_grad() needed). With d_input, writes ∂loss/∂x for
+  // the input columns [first_input, first_input + input_count) to d_input [rows, input_count].
   void backward(float* d_output, bool weight_gradients, float* d_input = nullptr,
                 int64_t first_input = 0, int64_t input_count = 0);
 
