@@ -22,6 +22,11 @@ GUIDEDRL_AVX512 void pack_rows(bool trans_a, const float* a, int64_t lda, int64_
   for (int64_t g = 0; g < kGroups; ++g) {
     const int64_t first = i0 + 16 * g, count = std::clamp<int64_t>(rows - 16 * g, 0, 16);
     float* out = packed + 16 * g;
+    if (count == 0) {  // past the last row: zeros, without forming a pointer beyond a
+      for (int64_t kk = 0; kk < kc; ++kk)
+        _mm512_storeu_ps(out + kk * kBlockRows, _mm512_setzero_ps());
+      continue;
+    }
     if (trans_a) {  // op(a)(r, kk) = a[kk lda + r]: the group's rows are contiguous in a
       const __mmask16 valid = first_lanes(count);
       for (int64_t kk = 0; kk < kc; ++kk) {
