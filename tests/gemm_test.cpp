@@ -88,7 +88,7 @@ std::vector<float> run(Product product, const Problem& p, bool accumulate) {
 const std::vector<std::vector<int64_t>> kShapes = {
     {256, 256, 256}, {512, 256, 17}, {256, 17, 512}, {2, 256, 512}, {37, 45, 300},
     {13, 33, 19},    {1, 17, 1},     {29, 61, 600},  {12, 32, 16},  {5, 100, 257},
-    {512, 2, 256},   {256, 1, 256},  {70, 2, 600},   {1, 1, 5}};
+    {512, 2, 256},   {256, 1, 256},  {70, 2, 600},   {1, 1, 5},     {2, 12, 40}};
 
 void check_against_reference(Product product) {
   unsigned seed = 1;
@@ -166,13 +166,16 @@ TEST_CASE("the narrow product sums as the AVX-512 product, bit for bit, also as 
 TEST_CASE("an empty depth writes zeros, or leaves c alone when accumulating") {
   for (const Product product : {&gemm, &avx512_product}) {
     if (product == &avx512_product && !avx512_available()) continue;
-    Problem p(false, false, 20, 40, 0, 3);
-    const std::vector<float> kept = run(product, p, true);
-    CHECK(kept == p.c);
-    const std::vector<float> zeroed = run(product, p, false);
-    CHECK(zeroed[0] == 0.0f);
-    CHECK(zeroed[19 * p.ldc + 39] == 0.0f);
-    CHECK(zeroed[19 * p.ldc + 40] == p.c[19 * p.ldc + 40]);  // padding
+    for (const int64_t n : {40, 2}) {  // gemm() sends 2 columns to the narrow kernel
+      INFO("n " << n);
+      Problem p(false, false, 20, n, 0, 3);
+      const std::vector<float> kept = run(product, p, true);
+      CHECK(kept == p.c);
+      const std::vector<float> zeroed = run(product, p, false);
+      CHECK(zeroed[0] == 0.0f);
+      CHECK(zeroed[19 * p.ldc + n - 1] == 0.0f);
+      CHECK(zeroed[19 * p.ldc + n] == p.c[19 * p.ldc + n]);  // padding
+    }
   }
 }
 

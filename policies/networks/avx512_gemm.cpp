@@ -14,11 +14,10 @@ namespace guidedrl::dense {
 namespace {
 
 // The register tile: 12 rows × 32 columns is 24 zmm accumulators, plus two for the packed row of
-// op(b) and one broadcast of op(a). Depth blocks of 256 keep a 12 × 256 block of op(a) and a
-// 256 × 32 panel of op(b) in L1 together.
+// op(b) and one broadcast of op(a). Depth blocks of 256 (kDepthBlock) keep a 12 × 256 block of
+// op(a) and a 256 × 32 panel of op(b) in L1 together.
 constexpr int64_t kTileRows = 12;
 constexpr int64_t kTileCols = 32;
-constexpr int64_t kDepthBlock = 256;
 
 // panel[kk][j] = op(b)(k0 + kk, j0 + j), zero beyond the last column.
 GUIDEDRL_AVX512 void pack_b_panel(bool trans_b, const float* b, int64_t ldb, int64_t k0, int64_t kc,

@@ -26,6 +26,10 @@ struct Epilogue {
   float slope = 0.0f;
 };
 
+// The depth blocks of the products: each element's sum over a block of k starts from zero and is
+// then added to c (to the earlier blocks' sums). avx512_narrow_gemm.h sums in the same blocks.
+constexpr int64_t kDepthBlock = 256;
+
 // Whether the CPU has AVX-512F and the OS saves its registers.
 bool avx512_available();
 

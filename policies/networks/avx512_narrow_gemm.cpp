@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "policies/networks/avx512_gemm.h"
 #include "policies/networks/avx512_transpose.h"
 
 namespace guidedrl::dense {
@@ -38,9 +39,6 @@ GUIDEDRL_AVX512 void pack_rows(bool trans_a, const float* a, int64_t lda, int64_
     }
   }
 }
-
-// Depth blocks as avx512_sgemm's: each element sums a block from zero and adds it to c.
-constexpr int64_t kDepthBlock = 256;
 
 // Where element (i, j) of the product is stored: c[i ldc + j], or c[j ldc + i] when transposed.
 struct Output {
@@ -96,7 +94,7 @@ GUIDEDRL_AVX512 void multiply_block(bool trans_a, bool trans_b, int64_t i0, int6
 void avx512_narrow_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k,
                          const float* a, int64_t lda, const float* b, int64_t ldb, bool accumulate,
                          float* c, int64_t ldc, bool transposed_c) {
-  if (n > kNarrowMaxColumns) throw std::logic_error("avx512_narrow_sgemm: too many columns");
+  if (n > kNarrowMaxWidth) throw std::logic_error("avx512_narrow_sgemm: too many columns");
   if (m == 0 || n == 0) return;
   const Output out{c, ldc, transposed_c};
   if (k == 0) {

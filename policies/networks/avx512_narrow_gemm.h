@@ -8,13 +8,14 @@
 // overhead and packing.
 namespace guidedrl::dense {
 
-// The widest product the kernel takes.
-constexpr int64_t kNarrowMaxColumns = 2;
+// The most columns the kernel takes (dense::gemm also sends it products of at most this many rows,
+// as their transposes).
+constexpr int64_t kNarrowMaxWidth = 2;
 
-// c[m, n] = op(a)[m, k] · op(b)[k, n] (+ c when `accumulate`) for n <= kNarrowMaxColumns,
+// c[m, n] = op(a)[m, k] · op(b)[k, n] (+ c when `accumulate`) for n <= kNarrowMaxWidth,
 // row-major with leading dimensions (c column-major, c[j ldc + i], when transposed_c); op(x) is
 // xᵀ when trans_x. Call only when avx512_available(). Each element sums in avx512_sgemm's order
-// (fused multiply-adds over k in order from zero, added to c in depth blocks of 256): so a
+// (fused multiply-adds over k in order from zero, added to c in blocks of kDepthBlock): so a
 // product with at most two rows may be computed transposed, and results stand bit for bit.
 // OpenBLAS sums these widths in the same order up to a depth of 256, the networks' widths.
 void avx512_narrow_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k,

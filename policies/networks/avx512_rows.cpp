@@ -35,25 +35,35 @@ GUIDEDRL_AVX512 void avx512_row_sums_of_squares(const float* h, int64_t rows, in
   }
 }
 
+namespace {
+
+// sums[j0, j0 + 16 kVectors) += Σ_i x[i, j0, j0 + 16 kVectors), row after row: kVectors
+// independent chains of additions, the last vector's lanes masked to `last`.
+template <int kVectors>
+GUIDEDRL_AVX512 void add_column_block(const float* x, int64_t rows, int64_t width, int64_t j0,
+                                      __mmask16 last, float* sums) {
+  __mmask16 lanes[kVectors];
+  __m512 sum[kVectors];
+  for (int v = 0; v < kVectors; ++v) {
+    lanes[v] = v + 1 == kVectors ? last : __mmask16(0xFFFF);
+    sum[v] = _mm512_maskz_loadu_ps(lanes[v], sums + j0 + 16 * v);
+  }
+  for (int64_t i = 0; i < rows; ++i) {
+    const float* row = x + i * width + j0;
+    for (int v = 0; v < kVectors; ++v)
+      sum[v] = _mm512_add_ps(sum[v], _mm512_maskz_loadu_ps(lanes[v], row + 16 * v));
+  }
+  for (int v = 0; v < kVectors; ++v) _mm512_mask_storeu_ps(sums + j0 + 16 * v, lanes[v], sum[v]);
+}
+
+}  // namespace
+
 GUIDEDRL_AVX512 void avx512_add_column_sums(const float* x, int64_t rows, int64_t width,
                                             float* sums) {
-  // Eight registers of 16 columns at a time: eight independent chains of additions.
-  constexpr int64_t kVectors = 8;
-  for (int64_t j0 = 0; j0 < width; j0 += 16 * kVectors) {
-    __mmask16 lanes[kVectors];
-    __m512 sum[kVectors];
-    for (int64_t v = 0; v < kVectors; ++v) {
-      lanes[v] = first_lanes(width - j0 - 16 * v);
-      sum[v] = _mm512_maskz_loadu_ps(lanes[v], sums + j0 + 16 * v);
-    }
-    for (int64_t i = 0; i < rows; ++i) {
-      const float* row = x + i * width + j0;
-      for (int64_t v = 0; v < kVectors; ++v)
-        sum[v] = _mm512_add_ps(sum[v], _mm512_maskz_loadu_ps(lanes[v], row + 16 * v));
-    }
-    for (int64_t v = 0; v < kVectors; ++v)
-      _mm512_mask_storeu_ps(sums + j0 + 16 * v, lanes[v], sum[v]);
-  }
+  int64_t j0 = 0;
+  for (; j0 + 128 <= width; j0 += 128) add_column_block<8>(x, rows, width, j0, 0xFFFF, sums);
+  for (; j0 < width; j0 += 16)
+    add_column_block<1>(x, rows, width, j0, first_lanes(width - j0), sums);
 }
 
 }  // namespace guidedrl::dense

@@ -36,11 +36,11 @@ const char* gemm_kernel_name() { return use_avx512() ? "avx512" : "openblas"; }
 void gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
           const float* b, int64_t ldb, bool accumulate, float* c, int64_t ldc) {
   if (use_avx512()) {
-    if (n <= kNarrowMaxColumns) {
+    if (n <= kNarrowMaxWidth) {
       avx512_narrow_sgemm(trans_a, trans_b, m, n, k, a, lda, b, ldb, accumulate, c, ldc);
       return;
     }
-    if (m <= kNarrowMaxColumns) {  // as its transpose, cᵀ = op(b)ᵀ · op(a)ᵀ
+    if (m <= kNarrowMaxWidth) {  // as its transpose, cᵀ = op(b)ᵀ · op(a)ᵀ
       avx512_narrow_sgemm(!trans_b, !trans_a, n, m, k, b, ldb, a, lda, accumulate, c, ldc, true);
       return;
     }
@@ -90,7 +90,8 @@ void add_bias_activate(float* y, int64_t rows, int64_t out, const float* b, bool
   }
 }
 
-// Whether gemm() sends this product to the AVX-512 kernel, which can fuse an epilogue.
+// Whether a layer's product of `n` columns may run on the 32-wide AVX-512 kernel, which can fuse an
+// epilogue (the layers call it directly, bypassing gemm()'s narrow routes).
 bool fuses(int64_t n) { return n > 16 && use_avx512(); }
 
 }  // namespace

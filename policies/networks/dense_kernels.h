@@ -15,9 +15,10 @@ namespace guidedrl::dense {
 const char* gemm_kernel_name();
 
 // c[m, n] = op(a) · op(b) (+ c when `accumulate`), row-major; op(x) is xᵀ when trans_x. With the
-// AVX-512 kernel, products of at most two columns or rows take its narrow variant
-// (avx512_narrow_gemm.h); 3 to 16 columns stay on BLAS, which sums them in an order of its own
-// (the committed results carry it) and whose tiles suit them better than a 32-wide one.
+// AVX-512 kernel, products of at most two columns, or else of at most two rows, take its narrow
+// variant (avx512_narrow_gemm.h); the others of 3 to 16 columns stay on BLAS, which sums them in
+// an order of its own (the committed results carry it) and whose tiles suit them better than a
+// 32-wide one.
 void gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
           const float* b, int64_t ldb, bool accumulate, float* c, int64_t ldc);
 
