@@ -300,23 +300,34 @@ ConfigReader ConfigDocument::top() { return ConfigReader(&root, "", origin); }
 
 namespace {
 
+// Parses `text`, read from `file`; nlohmann reports a syntax error's byte offset, which the
+// message turns into line and column.
+Json parse_json_text(const std::string& file, const std::string& text) {
+  try {
+    return Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    const size_t offset = std::min<size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
+    const size_t line = 1 + std::count(text.begin(), text.begin() + offset, '\n');
+    const size_t line_start = text.rfind('\n', offset == 0 ? 0 : offset - 1);
+    const size_t column = offset - (line_start == std::string::npos ? 0 : line_start + 1) + 1;
+    throw InputError(fmt::format("{}:{}:{}: invalid JSON", file, line, column));
+  } catch (const Json::exception& e) {  // e.g. "number overflow parsing '1e999'"
+    const std::string what = e.what();
+    throw InputError(fmt::format("{}: invalid JSON: {}", file, what.substr(what.find(']') + 2)));
+  }
+}
+
+std::string file_text(const std::ifstream& in) {
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 ConfigDocument load_config_file(const std::string& file, int depth) {
   std::ifstream in(file);
   if (!in) throw InputError(file + ": cannot open config file");
-  std::stringstream text;
-  text << in.rdbuf();
   ConfigDocument doc;
-  try {
-    doc.root = Json::parse(text.str());
-  } catch (const Json::parse_error& e) {
-    // nlohmann reports the byte offset; convert it to line and column.
-    const std::string s = text.str();
-    const size_t offset = std::min<size_t>(e.byte == 0 ? 0 : e.byte - 1, s.size());
-    const size_t line = 1 + std::count(s.begin(), s.begin() + offset, '\n');
-    const size_t line_start = s.rfind('\n', offset == 0 ? 0 : offset - 1);
-    const size_t column = offset - (line_start == std::string::npos ? 0 : line_start + 1) + 1;
-    throw InputError(fmt::format("{}:{}:{}: invalid JSON", file, line, column));
-  }
+  doc.root = parse_json_text(file, file_text(in));
   if (!doc.root.is_object()) throw InputError(file + ": expected a JSON object at the top level");
   const size_t last_slash = file.find_last_of('/');
   const std::string file_directory =
@@ -359,6 +370,12 @@ ConfigDocument load_config_file(const std::string& file, int depth) {
 
 }  // namespace
 
+Json read_json_file(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file + ": cannot open");
+  return parse_json_text(file, file_text(in));
+}
+
 ConfigDocument load_config(const std::string& file) { return load_config_file(file, 0); }
 
 void set_at_path(Json& root, const std::string& path, Json value, const std::string& where) {
@@ -395,8 +412,8 @@ void set_at_path(Json& root, const std::string& path, Json value, const std::str
 Json parse_value(const std::string& text) {
   try {
     return Json::parse(text);
-  } catch (const Json::parse_error&) {
-    return text;  // bare words are strings: --set agent.type=sac
+  } catch (const Json::exception&) {
+    return text;  // bare words are strings: --set agent.type=sac (and 1e999 is no number)
   }
 }
 

@@ -117,6 +117,9 @@ struct ConfigDocument {
 // lists and values replace, null deletes).
 ConfigDocument load_config(const std::string& file);
 
+// Reads a JSON file: InputError "FILE: cannot open", or "FILE:LINE:COLUMN: invalid JSON".
+Json read_json_file(const std::string& file);
+
 // Sets the value at a dotted path ("agent.hidden.0"), creating objects on the way. `where`
 // prefixes error messages (e.g. the flag and its argument).
 void set_at_path(Json& root, const std::string& path, Json value, const std::string& where);

@@ -67,6 +67,15 @@ class Env {
   virtual std::optional<LinearModel> linearization() const { return std::nullopt; }
 };
 
+// The signals guidedrl's commands read by name (response metrics, time series, the training log),
+// which every env reports among its signal_names(): time [s], x, v [m, m/s], abs_acc, ground_acc
+// [m/s²], and force, force_rl, force_prior [N] (the force applied and its RL and prior parts).
+const std::vector<std::string>& required_signals();
+
+// The position of `name` in `names`; an InputError that starts with `where` otherwise.
+int signal_index(const std::vector<std::string>& names, const std::string& name,
+                 const std::string& where);
+
 using EnvRegistry = Registry<Env, std::shared_ptr<const Prior>>;
 
 inline std::unique_ptr<Env> make_env(ConfigReader& block, std::shared_ptr<const Prior> prior) {

@@ -4,25 +4,16 @@
 #include <stdexcept>
 
 #include "core/files.h"
+#include "experiments/csv_text.h"
 
 namespace guidedrl {
-
-namespace {
-
-std::string join_line(const std::vector<std::string>& cells) {
-  std::string line;
-  for (size_t i = 0; i < cells.size(); ++i) line += (i ? "," : "") + cells[i];
-  return line + "\n";
-}
-
-}  // namespace
 
 CsvLog::CsvLog(std::string path, std::vector<std::string> columns,
                std::vector<std::string> preamble)
     : path_(std::move(path)), columns_(std::move(columns)) {
   std::string head;
   for (const auto& line : preamble) head += line + "\n";
-  write_file_atomic(path_, head + join_line(columns_));
+  write_file_atomic(path_, head + csv_line(columns_));
   out_.open(path_, std::ios::app);
 }
 
@@ -43,7 +34,7 @@ CsvLog CsvLog::resume(std::string path, std::vector<std::string> columns, size_t
 
 void CsvLog::append(const std::vector<std::string>& cells) {
   if (cells.size() != columns_.size()) throw std::logic_error(path_ + ": row of wrong width");
-  out_ << join_line(cells);
+  out_ << csv_line(cells);
   out_.flush();
 }
 

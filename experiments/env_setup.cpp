@@ -1,5 +1,9 @@
 #include "experiments/env_setup.h"
 
+#include <fmt/format.h>
+
+#include <algorithm>
+
 namespace guidedrl {
 
 ControlledEnv build_controlled_env(ConfigReader env_block, ConfigReader prior_block) {
@@ -10,6 +14,14 @@ ControlledEnv build_controlled_env(ConfigReader env_block, ConfigReader prior_bl
   ControlledEnv built;
   built.prior = make_prior(prior_block, context);
   built.env = make_env(env_block, built.prior);
+  const std::vector<std::string>& names = built.env->signal_names();
+  for (const std::string& name : required_signals()) {
+    if (std::find(names.begin(), names.end(), name) != names.end()) continue;
+    env_block.fail("type",
+                   fmt::format("the env reports no signal \"{}\"; guidedrl's outputs "
+                               "read {} (it reports {})",
+                               name, fmt::join(required_signals(), ", "), fmt::join(names, ", ")));
+  }
   return built;
 }
 

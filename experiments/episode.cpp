@@ -2,7 +2,8 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
+#include "core/env.h"
+#include "experiments/csv_text.h"
 
 namespace guidedrl {
 
@@ -10,11 +11,9 @@ std::string Timeseries::to_csv(const std::vector<std::string>& columns) const {
   std::vector<size_t> picked;
   const std::vector<std::string>& header = columns.empty() ? names : columns;
   for (const auto& column : header) {
-    picked.push_back(std::find(names.begin(), names.end(), column) - names.begin());
+    picked.push_back(signal_index(names, column, "time series"));
   }
-  std::string out;
-  for (size_t i = 0; i < header.size(); ++i) out += (i ? "," : "") + header[i];
-  out += '\n';
+  std::string out = csv_line(header);
   for (const auto& row : rows) {
     for (size_t i = 0; i < picked.size(); ++i) {
       out += fmt::format(i ? ",{:.17g}" : "{:.17g}", row.at(picked[i]));
@@ -46,7 +45,6 @@ EpisodeResult run_episode(Env& env, uint64_t seed, const ActionFunction& act,
     response.add(step.info.signals);
     if (timeseries) timeseries->rows.push_back(step.info.signals);
     result.total_cost += step.info.cost;
-    result.total_reward += step.reward;
     if (step.terminated) {
       result.terminated = true;
       result.termination_reason = step.info.termination_reason;

@@ -22,7 +22,6 @@ struct Timeseries {
 struct EpisodeResult {
   ResponseMetrics response;
   double total_cost = 0.0;
-  double total_reward = 0.0;
   bool terminated = false;
   std::string termination_reason;
   Json episode_info;

@@ -3,7 +3,10 @@
 #include <malloc.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <map>
+#include <new>
+#include <string>
 
 #include "core/error.h"
 #include "experiments/cli/command.h"
@@ -19,6 +22,25 @@ void tune_allocator() {
   mallopt(M_TOP_PAD, 16 * 1024 * 1024);
 }
 
+// One line for a command-line error: CLI11's message, and for a word that is no command (which
+// CLI11 reports as "A subcommand is required") the commands there are.
+std::string parse_message(const CLI::App& app, const CLI::ParseError& e) {
+  const CLI::App* level = &app;
+  while (true) {
+    const auto chosen = level->get_subcommands();
+    if (chosen.empty()) break;
+    level = chosen.front();
+  }
+  const auto remaining = level->remaining();
+  const bool missing_command = level->get_require_subcommand_min() > 0;
+  if (!missing_command || remaining.empty()) return e.what();
+  std::string names;
+  for (const CLI::App* sub : level->get_subcommands([](const CLI::App*) { return true; })) {
+    names += (names.empty() ? "" : ", ") + sub->get_name();
+  }
+  return "\"" + remaining.front() + "\": no such command; commands: " + names;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -31,7 +53,7 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads,
                  "threads of this process's matrix products (default 1; sweeps run their points "
                  "as one-thread processes)")
-      ->check(CLI::Range(1, 256));
+      ->check(guidedrl::integer_in(1, 256));
   guidedrl::CommonOptions common;
   std::map<std::string, CLI::App*> parents;
   std::function<int()> action;
@@ -57,8 +79,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int status = app.exit(e);
-    return status == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::fprintf(stderr, "guidedrl: error: %s (see --help)\n", parse_message(app, e).c_str());
+    return 2;
   }
   at::set_num_threads(threads);
   try {
@@ -70,8 +93,17 @@ int main(int argc, char** argv) {
   } catch (const guidedrl::DivergenceError& e) {
     std::fprintf(stderr, "guidedrl: diverged: %s\n", e.what());
     return 3;
+  } catch (const std::filesystem::filesystem_error& e) {  // an unusable path the user gave
+    std::fprintf(stderr, "guidedrl: error: %s: %s\n", e.path1().c_str(),
+                 e.code().message().c_str());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "guidedrl: error: out of memory (is a size in the config too large?)\n");
+    return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "guidedrl: internal error: %s\n", e.what());
+    // LibTorch appends a stack trace to its messages: the first line says what happened.
+    const std::string what = e.what();
+    std::fprintf(stderr, "guidedrl: internal error: %s\n", what.substr(0, what.find('\n')).c_str());
     return 1;
   }
 }

@@ -3,21 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/error.h"
+#include "core/env.h"
 
 namespace guidedrl {
-
-namespace {
-
-int index_of(const std::vector<std::string>& names, const std::string& name) {
-  const auto it = std::find(names.begin(), names.end(), name);
-  if (it == names.end()) {
-    throw std::logic_error("env reports no '" + name + "' signal, which response metrics need");
-  }
-  return static_cast<int>(it - names.begin());
-}
-
-}  // namespace
 
 const std::vector<std::string>& ResponseMetrics::names() {
   static const std::vector<std::string> keys = {"peak_displacement",
@@ -45,10 +33,10 @@ Json ResponseMetrics::to_json() const {
 }
 
 ResponseAccumulator::ResponseAccumulator(const std::vector<std::string>& signal_names)
-    : displacement_{index_of(signal_names, "x")},
-      velocity_{index_of(signal_names, "v")},
-      acceleration_{index_of(signal_names, "abs_acc")},
-      force_{index_of(signal_names, "force")} {}
+    : displacement_{signal_index(signal_names, "x", "response metrics")},
+      velocity_{signal_index(signal_names, "v", "response metrics")},
+      acceleration_{signal_index(signal_names, "abs_acc", "response metrics")},
+      force_{signal_index(signal_names, "force", "response metrics")} {}
 
 void ResponseAccumulator::add(const std::vector<double>& signals) {
   for (Channel* c : {&displacement_, &velocity_, &acceleration_, &force_}) {

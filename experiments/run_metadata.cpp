@@ -5,6 +5,7 @@
 #include <torch/version.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <filesystem>
 
 #include "core/error.h"
@@ -21,6 +22,19 @@ void accept_run_sections(ConfigReader& top) {
                               "safety", "name", "description"}) {
     top.accept(section);
   }
+}
+
+std::string first_difference(const Json& there, const Json& here) {
+  const Json patch = Json::diff(there, here);
+  if (patch.empty()) return "no difference";
+  const Json::json_pointer pointer(patch[0]["path"].get<std::string>());
+  const auto shown = [&](const Json& doc) {
+    return doc.contains(pointer) ? doc.at(pointer).dump() : std::string("absent");
+  };
+  std::string path = pointer.to_string().substr(1);
+  std::replace(path.begin(), path.end(), '/', '.');
+  return fmt::format("{} = {} there, {} here", path.empty() ? "(top level)" : path, shown(there),
+                     shown(here));
 }
 
 Json resolved_config(const ConfigDocument& doc) {

@@ -5,6 +5,7 @@
 #include "experiments/env_setup.h"
 #include "experiments/episode.h"
 #include "experiments/run_metadata.h"
+#include "experiments/run_sections.h"
 
 namespace guidedrl {
 
@@ -20,10 +21,12 @@ SimulationOutcome simulate_config(ConfigDocument doc, const std::string& out,
   ConfigReader top = doc.top();
   const uint64_t seed = static_cast<uint64_t>(top.integer("seed", 0, Range::non_negative()));
   ControlledEnv controlled = build_controlled_env(top.child("env"), top.child("prior"));
+  check_run_sections(doc, *controlled.env);
   accept_run_sections(top);
   top.done();
   ControlledEnv uncontrolled =
       build_controlled_env(doc.root["env"], Json{{"type", "zero"}}, doc.origin);
+  StagedDirectory staged(out, StagedDirectory::Owner{"simulate", "--out"});
 
   Timeseries controlled_series, uncontrolled_series;
   Timeseries* controlled_sink = write_timeseries ? &controlled_series : nullptr;
@@ -45,7 +48,6 @@ SimulationOutcome simulate_config(ConfigDocument doc, const std::string& out,
   metrics["prior"] = controlled.prior->describe();
   metrics["true_closed_loop"] = true_closed_loop(*controlled.env, *controlled.prior);
 
-  StagedDirectory staged(out);
   write_json_atomic(staged.path() + "/config.json", resolved_config(doc));
   if (write_timeseries) {
     write_file_atomic(staged.path() + "/timeseries.csv",

@@ -17,6 +17,8 @@ struct SimulationOutcome {
 // record, written to `out` (replaced atomically): config.json, metrics.json and, when
 // `write_timeseries`, timeseries.csv and timeseries_uncontrolled.csv. Safe to call from several
 // threads at once.
+// `out` is replaced only if it is an earlier output of `guidedrl simulate` (StagedDirectory's
+// owner check; a sweep's point directories are marked so).
 SimulationOutcome simulate_config(ConfigDocument doc, const std::string& out,
                                   bool write_timeseries = true);
 

@@ -16,6 +16,7 @@
 #include "core/interrupt.h"
 #include "core/progress.h"
 #include "core/seeding.h"
+#include "experiments/agent_checkpoint.h"
 #include "experiments/run_metadata.h"
 #include "experiments/safety_setup.h"
 #include "experiments/time_split.h"
@@ -169,11 +170,10 @@ Trainer::Trainer(ConfigDocument doc, std::string run_directory)
   held_ = HeldTransitions(spec.observation_dim, spec.action_dim);
   // Updates start once more than learning_starts transitions are stored.
   if (train_.learning_starts + 1 < agent_->minimum_transitions()) {
-    throw InputError(fmt::format(
-        "{}: train.learning_starts = {}: the agent needs at least {} stored transitions per "
-        "update (agent.batch_size, sampled without replacement); expected >= {}",
-        doc_.origin->file, train_.learning_starts, agent_->minimum_transitions(),
-        agent_->minimum_transitions() - 1));
+    train.fail("learning_starts",
+               fmt::format("the agent needs at least {} stored transitions per update "
+                           "(agent.batch_size, sampled without replacement); expected >= {}",
+                           agent_->minimum_transitions(), agent_->minimum_transitions() - 1));
   }
   shield_ = build_safety_shield(doc_, *env_.env);
   accept_run_sections(top);
@@ -220,8 +220,12 @@ void Trainer::save_checkpoint(const std::string& name) const {
 bool Trainer::load_checkpoint(const std::string& name) {
   const std::string dir = directory_ + "/checkpoints/" + name;
   if (!fs::exists(dir + "/trainer.json")) return false;
-  agent_->load(dir + "/agent");
-  state_->from_json(Json::parse(std::ifstream(dir + "/trainer.json")));
+  load_agent_checkpoint(*agent_, dir + "/agent");
+  try {
+    state_->from_json(read_json_file(dir + "/trainer.json"));
+  } catch (const Json::exception& e) {  // a value of the wrong type, a missing key
+    throw InputError(fmt::format("{}/trainer.json: {}", dir, e.what()));
+  }
   return true;
 }
 
@@ -378,7 +382,7 @@ void Trainer::write_training_series(int episode, const Timeseries& series,
   const std::vector<std::string> columns = {"time", "x", "abs_acc", "force", "force_rl"};
   std::string csv = "time,x,abs_acc,force,force_rl,uncontrolled_x,uncontrolled_abs_acc\n";
   const auto index = [&](const std::string& name) {
-    return std::find(series.names.begin(), series.names.end(), name) - series.names.begin();
+    return signal_index(series.names, name, "training time series");
   };
   for (size_t k = 0; k < series.rows.size(); ++k) {
     const auto& row = series.rows[k];
@@ -484,6 +488,10 @@ Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
 
 int Trainer::run(bool resume) {
   const std::string summary_path = directory_ + "/summary.json";
+  if (directory_.empty()) throw InputError("--out \"\": expected a directory");
+  if (fs::exists(directory_) && !fs::is_directory(directory_)) {
+    throw InputError(fmt::format("--out {}: exists and is not a directory", directory_));
+  }
   if (!resume && fs::exists(directory_) && !fs::is_empty(directory_)) {
     throw InputError(
         fmt::format("--out {}: the directory exists; use --resume to continue that "
@@ -495,18 +503,18 @@ int Trainer::run(bool resume) {
   // holding just a config (a sweep point not yet started) starts fresh.
   const bool started = fs::exists(summary_path) || fs::exists(directory_ + "/checkpoints/last");
   if (resume && started && fs::exists(directory_ + "/config.json")) {
-    Json saved = Json::parse(std::ifstream(directory_ + "/config.json"));
+    Json saved = read_json_file(directory_ + "/config.json");
     Json current = resolved_config(doc_);
     saved.erase("guidedrl");
     current.erase("guidedrl");
     if (saved != current) {
       throw InputError(
-          fmt::format("--resume {}: the config differs from the one this run was "
-                      "started with ({}/config.json)",
-                      directory_, directory_));
+          fmt::format("--resume {}: the config differs from the one this run was started with "
+                      "({}/config.json): {}",
+                      directory_, directory_, first_difference(saved, current)));
     }
     if (fs::exists(summary_path)) {
-      const Json summary = Json::parse(std::ifstream(summary_path));
+      const Json summary = read_json_file(summary_path);
       if (summary.value("status", "") == "ok") {
         std::printf("%s: already finished (status ok); nothing to do\n", directory_.c_str());
         return 0;

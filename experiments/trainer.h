@@ -30,7 +30,7 @@ class Trainer {
   ~Trainer();
 
   // Trains (continuing from checkpoints/last when `resume`) and writes summary.json last.
-  // Returns the process exit status: 0 ok, 3 diverged, 130 interrupted.
+  // Returns the process exit status: 0 ok, 1 failed, 3 diverged, 130 interrupted.
   int run(bool resume);
 
  private:

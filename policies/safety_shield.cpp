@@ -5,24 +5,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/env.h"
 #include "core/error.h"
 #include "policies/riccati.h"
 
 namespace guidedrl {
-
-namespace {
-
-int signal_index(const std::vector<std::string>& names, const std::string& name,
-                 const std::string& where) {
-  const auto it = std::find(names.begin(), names.end(), name);
-  if (it == names.end()) {
-    throw InputError(fmt::format("{}: the env has no signal \"{}\"; it has: {}", where, name,
-                                 fmt::join(names, ", ")));
-  }
-  return static_cast<int>(it - names.begin());
-}
-
-}  // namespace
 
 SafetyOptions SafetyOptions::from_config(ConfigReader& block) {
   SafetyOptions o;

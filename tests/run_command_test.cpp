@@ -165,3 +165,23 @@ TEST_CASE("a supervised run resumes to the same safety totals as an uninterrupte
   CHECK(summary["safety"]["episodes_with_intervention"] == kEpisodes);
   CHECK(summary["safety"]["supervised_steps"].get<long>() > 0);
 }
+
+TEST_CASE("eval tests against the run's own LQR baseline, at alpha = 1 as the run's test does") {
+  TempDir dir;
+  Json config = tiny_config(1);
+  config["test"]["lqr_baseline"] = {
+      {"type", "lqr"},
+      {"alpha", 0.3},
+      {"assumed_model", {{"mass", 1.2}, {"damping", 0.1}, {"stiffness", 90.0}}}};
+  write_text(dir.file("config.json"), config.dump());
+  REQUIRE(run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run")).status == 0);
+  const CommandResult r = run_guidedrl("eval " + dir.file("run") +
+                                       " --record builtin:paper_like_test --out " + dir.file("e"));
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const Json run_lqr = read_json(dir.file("run/eval/test/metrics.json"))["lqr"];
+  const Json eval_lqr = read_json(dir.file("e/metrics.json"))["lqr"];
+  CHECK(eval_lqr["prior"]["alpha"] == 1.0);
+  CHECK(eval_lqr["rms_abs_acceleration"] == run_lqr["rms_abs_acceleration"]);
+  CHECK(eval_lqr["peak_force"] == run_lqr["peak_force"]);
+}

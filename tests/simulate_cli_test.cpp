@@ -60,6 +60,10 @@ TEST_CASE("bad input gives one line naming what is wrong, exit status 2, and no 
       {"typo'd key", kGoodRecord, {"env.stifness=100"}, "did you mean \"env.stiffness\""},
       {"R <= 0", kGoodRecord, {"prior.R=0"}, "prior.R"},
       {"unknown prior", kGoodRecord, {"prior.type=lqrr"}, "did you mean \"lqr\""},
+      {"typo in a section simulate does not use",
+       kGoodRecord,
+       {"train.epsiodes=1"},
+       "did you mean \"train.episodes\""},
   };
   for (const Case& c : cases) {
     SECTION(c.name) {

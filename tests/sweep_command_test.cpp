@@ -216,3 +216,36 @@ TEST_CASE("commands that read no config reject --set instead of ignoring it") {
     CHECK(r.err.find("--set") != std::string::npos);
   }
 }
+
+TEST_CASE("bad axes fail before anything is written, naming the point and its values") {
+  TempDir dir;
+  write_text(dir.file("sweep.json"), tiny_sweep().dump());
+  const std::string sweep = "sweep " + dir.file("sweep.json") + " --out " + dir.file("out");
+  const auto check_refused = [&](const std::string& args, const std::string& expected) {
+    const CommandResult r = run_guidedrl(sweep + " " + args);
+    INFO(args << ": " << r.err);
+    CHECK(r.status == 2);
+    CHECK(line_count(r.err) == 1);
+    CHECK(r.err.find(expected) != std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(dir.file("out")));
+  };
+  check_refused("--sweep prior.alpah=1,2", "sweep point 0 (");
+  check_refused("--sweep prior.alpah=1,2", "prior.alpah: unknown key; did you mean");
+  check_refused("--sweep prior.alpha=-1", "prior.alpha = -1: expected a number >= 0");
+  check_refused("--set 'sweep.zip={\"prior.alpha\": [0.1, 0.2], \"seed\": [5, 6]}'",
+                "\"prior.alpha\" is swept twice");
+  check_refused("--set 'sweep.report.group_by=[\"prior.alpah\"]'",
+                "\"prior.alpah\" is not a swept path");
+  check_refused("--partition debug", "--partition: only with --executor slurm");
+}
+
+TEST_CASE("--sweep replaces the config's axis on the same path") {
+  TempDir dir;
+  write_text(dir.file("sweep.json"), tiny_sweep().dump());
+  const CommandResult r = run_guidedrl("sweep " + dir.file("sweep.json") + " --out " +
+                                       dir.file("out") + " --sweep prior.alpha=0.1 --dry-run");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const std::vector<double> alphas = csv_column(dir.file("out/index.csv"), "prior.alpha");
+  CHECK(alphas == std::vector<double>(4, 0.1));  // 1 alpha x 2 action scales x 2 seeds
+}

@@ -63,9 +63,9 @@ GUIDEDRL_REGISTER_COMMAND(
       auto seconds = std::make_shared<double>(2.0);
       auto substeps = std::make_shared<int>(4);
       app.add_option("--seconds", *seconds, "measuring time per integrator")
-          ->check(CLI::PositiveNumber);
+          ->check(positive_up_to(3600));
       app.add_option("--substeps", *substeps, "RK4 substeps per control step")
-          ->check(CLI::PositiveNumber);
+          ->check(integer_in(1, 1000));
       return [seconds, substeps] { return bench_env(*seconds, *substeps); };
     },
     /*reads_config=*/false);

@@ -4,7 +4,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include "experiments/cli/command.h"
 #include "experiments/trainer.h"
@@ -30,7 +29,7 @@ int bench_train(const BenchTrainArgs& args, const CommonOptions& common) {
   }
   Trainer trainer(std::move(doc), dir);
   const int status = trainer.run(false);
-  const Json summary = Json::parse(std::ifstream(dir + "/summary.json"));
+  const Json summary = read_json_file(dir + "/summary.json");
   if (args.out.empty()) fs::remove_all(fs::path(dir).parent_path());
   const Json& t = summary["timing"];
   const double total = t["episodes_seconds"].get<double>();
@@ -60,7 +59,7 @@ GUIDEDRL_REGISTER_COMMAND(
       auto args = std::make_shared<BenchTrainArgs>();
       app.add_option("--config", args->config, "experiment config (JSON)")->required();
       app.add_option("--episodes", args->episodes, "training episodes (default 3)")
-          ->check(CLI::PositiveNumber);
+          ->check(integer_in(1, 100000));
       app.add_option("--out", args->out, "keep the run in this directory (default: a temp dir)");
       return [args, &common] { return bench_train(*args, common); };
     });

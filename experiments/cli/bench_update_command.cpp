@@ -184,10 +184,10 @@ GUIDEDRL_REGISTER_COMMAND(
       app.add_option("--agent", args->agent, "the algorithm")->check(CLI::IsMember({"lac", "sac"}));
       app.add_option("--observation-dim", args->observation_dim,
                      "observation size (16: guided paper plant, 12: unguided)")
-          ->check(CLI::PositiveNumber);
-      app.add_option("--updates", args->updates, "timed updates")->check(CLI::PositiveNumber);
+          ->check(integer_in(1, 4096));
+      app.add_option("--updates", args->updates, "timed updates")->check(integer_in(1, 1000000));
       app.add_option("--warmup", args->warmup, "untimed updates first")
-          ->check(CLI::NonNegativeNumber);
+          ->check(integer_in(0, 1000000));
       return [args, &common] { return bench_update(*args, common); };
     });
 

@@ -18,6 +18,11 @@ struct CommonOptions {
 // Loads CONFIG and applies the --set overrides.
 ConfigDocument load_with_overrides(const std::string& file, const CommonOptions& common);
 
+// A flag's check: an integer from `min` to `max` ("--count 0: expected an integer from 1 to ...").
+CLI::Validator integer_in(long long min, long long max);
+// A flag's check: a finite number in (0, max].
+CLI::Validator positive_up_to(double max);
+
 // One `guidedrl` subcommand. `configure` declares its flags on `app` and returns the action run
 // when it is chosen (its exit status). `parent` nests it ("bench" for `guidedrl bench env`).
 struct CommandSpec {

@@ -6,9 +6,11 @@
 #include "core/error.h"
 #include "core/files.h"
 #include "core/seeding.h"
+#include "experiments/agent_checkpoint.h"
 #include "experiments/cli/command.h"
 #include "experiments/evaluation.h"
 #include "experiments/run_metadata.h"
+#include "experiments/run_options.h"
 
 namespace guidedrl {
 
@@ -33,7 +35,7 @@ int evaluate_run(const EvalArguments& args, const CommonOptions& common) {
   if (!std::filesystem::exists(checkpoint)) {
     throw InputError(args.run + ": no best checkpoint (checkpoints/best); has the run evaluated?");
   }
-  agent->load(checkpoint);
+  load_agent_checkpoint(*agent, checkpoint);
 
   EvalRecord record;
   Json ground_motion = {{"type", "record"}, {"path", args.record}};
@@ -42,18 +44,15 @@ int evaluate_run(const EvalArguments& args, const CommonOptions& common) {
   record.ground_motion = ground_motion;
   record.name = args.record;
   if (args.steps > 0) record.steps = args.steps;
-  std::optional<Json> lqr;
-  const Json test = doc.root.value("test", Json::object());
-  if (test.contains("lqr_baseline")) {
-    lqr = test["lqr_baseline"];
-  } else if (doc.root["prior"].value("type", "zero") != "zero") {
-    lqr = doc.root["prior"];
-    (*lqr)["alpha"] = 1.0;
-  }
+  // The run's own test baselines (the LQR at α = 1 unless test.lqr_baseline says otherwise).
+  ConfigReader eval_block = top.child("eval");
+  const EvalOptions eval = EvalOptions::from_config(eval_block, doc.root["env"]["ground_motion"]);
+  ConfigReader test_block = top.child("test");
+  const TestOptions test = TestOptions::from_config(test_block, eval, doc.root["prior"]);
   RecordEvaluator evaluator(
-      record, EvaluationBlocks{doc.root["env"], doc.root["prior"], lqr,
+      record, EvaluationBlocks{doc.root["env"], doc.root["prior"], test.lqr_baseline,
                                std::make_shared<ConfigOrigin>(ConfigOrigin{"--record", ""})});
-  StagedDirectory staged(args.out);
+  StagedDirectory staged(args.out, StagedDirectory::Owner{"eval", "--out"});
   const Json metrics = evaluator.evaluate(*agent, derive_seed(seed, "test"), staged.path());
   staged.commit();
   std::printf("%s: peak abs acc %.4g (uncontrolled %.4g), RMS abs acc %.4g (uncontrolled %.4g)\n",
@@ -75,7 +74,7 @@ GUIDEDRL_REGISTER_COMMAND(
           ->required();
       app.add_option("--out", args->out, "output directory (replaced)")->required();
       app.add_option("--steps", args->steps, "episode length in control steps (default: the run's)")
-          ->check(CLI::PositiveNumber);
+          ->check(integer_in(1, 100000000));
       return [args, &common] { return evaluate_run(*args, common); };
     });
 

@@ -85,7 +85,7 @@ int ground_motion(const std::string& config_file, const std::string& out, int co
   const KanaiTajimiGenerator* generator = source->generator();
   const double variance = pooled_variance(records);
 
-  StagedDirectory staged(out);
+  StagedDirectory staged(out, StagedDirectory::Owner{"ground-motion", "--out"});
   const int digits = std::max(3, static_cast<int>(std::to_string(count - 1).size()));
   Json realisations = Json::array();
   double mean_pga = 0.0;
@@ -144,7 +144,7 @@ GUIDEDRL_REGISTER_COMMAND(
       app.add_option("--out", *out, "output directory (replaced)")->required();
       app.add_option("--count", *count, "number of draws (episodes 0..N-1)")
           ->capture_default_str()
-          ->check(CLI::PositiveNumber);
+          ->check(integer_in(1, 100000));
       return [config, out, count, &common] { return ground_motion(*config, *out, *count, common); };
     });
 

@@ -3,11 +3,13 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <regex>
 #include <thread>
 
 #include "core/error.h"
 #include "experiments/cli/command.h"
 #include "experiments/sweep/local_executor.h"
+#include "experiments/sweep/point_check.h"
 #include "experiments/sweep/simulation_pool.h"
 #include "experiments/sweep/slurm_script.h"
 #include "experiments/sweep/sweep_plan.h"
@@ -23,7 +25,20 @@ struct SweepOptions {
   int jobs = 0;
   bool resume = false, dry_run = false, submit = false;
   SlurmOptions slurm;
+  std::string slurm_flags;  // the Slurm-only flags given: they need --executor slurm
 };
+
+// sbatch's --time formats: MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM, D-HH:MM:SS.
+CLI::Validator slurm_time() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        static const std::regex format(R"(\d+(:\d{1,2}){0,2}|\d+-\d{1,2}(:\d{1,2}){0,2})");
+        return std::regex_match(text, format)
+                   ? ""
+                   : text + ": expected MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS";
+      },
+      "TIME");
+}
 
 int submit(const std::string& script) {
   const std::string command = "sbatch " + shell_line({script}) + " 2>&1";
@@ -46,6 +61,13 @@ int sweep(const SweepOptions& options, const CommonOptions& common) {
   const int jobs = options.jobs > 0
                        ? options.jobs
                        : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (options.executor != "slurm") {
+    if (options.submit) throw InputError("--submit: only with --executor slurm");
+    if (!options.slurm_flags.empty()) {
+      throw InputError(fmt::format("{}: only with --executor slurm", options.slurm_flags));
+    }
+  }
+  check_sweep_points(doc, spec);
   const SweepPlan plan = SweepPlan::create(doc, spec, options.out, options.resume);
   size_t finished = 0;
   for (size_t i = 0; i < plan.size(); ++i) finished += plan.finished(i) ? 1 : 0;
@@ -63,7 +85,6 @@ int sweep(const SweepOptions& options, const CommonOptions& common) {
     std::printf("job array: %s\n", script.c_str());
     return options.submit && !options.dry_run ? submit(script) : 0;
   }
-  if (options.submit) throw InputError("--submit: only with --executor slurm");
   if (options.dry_run) return 0;
   const ExecutionSummary summary =
       spec.command == "simulate" ? run_simulations(plan, jobs) : run_processes(plan, jobs);
@@ -93,11 +114,21 @@ GUIDEDRL_REGISTER_COMMAND(
       app.add_flag("--resume", o->resume, "run only the points not finished yet");
       app.add_flag("--dry-run", o->dry_run, "expand and write the plan, run nothing");
       app.add_flag("--submit", o->submit, "with --executor slurm: submit the array with sbatch");
-      app.add_option("--cpus-per-task", o->slurm.cpus_per_task, "Slurm: CPUs per task")
-          ->check(CLI::PositiveNumber);
-      app.add_option("--partition", o->slurm.partition, "Slurm: partition");
-      app.add_option("--time", o->slurm.time, "Slurm: wall-time limit per task (HH:MM:SS)");
-      return [o, &common] { return sweep(*o, common); };
+      const std::vector<CLI::Option*> slurm_flags = {
+          app.add_option("--cpus-per-task", o->slurm.cpus_per_task, "Slurm: CPUs per task")
+              ->check(integer_in(1, 1024)),
+          app.add_option("--partition", o->slurm.partition, "Slurm: partition"),
+          app.add_option("--time", o->slurm.time,
+                         "Slurm: wall-time limit per task (MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM or "
+                         "D-HH:MM:SS)")
+              ->check(slurm_time())};
+      return [o, slurm_flags, &common] {
+        for (const CLI::Option* flag : slurm_flags) {
+          if (flag->count() > 0)
+            o->slurm_flags += (o->slurm_flags.empty() ? "" : ", ") + flag->get_name();
+        }
+        return sweep(*o, common);
+      };
     });
 
 }  // namespace guidedrl

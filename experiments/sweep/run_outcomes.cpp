@@ -3,10 +3,10 @@
 #include <fmt/format.h>
 
 #include <filesystem>
-#include <fstream>
 
+#include "core/error.h"
 #include "core/files.h"
-#include "experiments/sweep/csv_text.h"
+#include "experiments/csv_text.h"
 
 namespace guidedrl {
 
@@ -27,14 +27,12 @@ void record_outcome(const SweepPlan& plan, size_t index, const RunOutcome& outco
 
 RunOutcome read_outcome(const SweepPlan& plan, size_t index) {
   RunOutcome outcome;
-  std::ifstream in(outcome_path(plan, index));
-  if (!in) return outcome;
   try {
-    const Json json = Json::parse(in);
+    const Json json = read_json_file(outcome_path(plan, index));
     outcome.exit_status = json.value("exit_status", -1);
     outcome.seconds = json.value("seconds", 0.0);
     outcome.message = json.value("message", "");
-  } catch (const Json::exception&) {
+  } catch (const InputError&) {  // not written yet, or half-written by a killed run
   }
   return outcome;
 }

@@ -4,34 +4,17 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 
 #include "core/error.h"
 #include "core/files.h"
+#include "experiments/csv_text.h"
 #include "experiments/run_metadata.h"
-#include "experiments/sweep/csv_text.h"
 
 namespace guidedrl {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string cell_text(const Json& value) {
-  return value.is_string() ? value.get<std::string>() : value.dump();
-}
-
-Json read_json_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open");
-  try {
-    return Json::parse(in);
-  } catch (const Json::parse_error&) {
-    throw InputError(path + ": invalid JSON");
-  }
-}
-
-}  // namespace
+namespace {}  // namespace
 
 std::string shell_line(const std::vector<std::string>& argv) {
   std::string line;
@@ -110,10 +93,13 @@ SweepPlan SweepPlan::create(const ConfigDocument& base, const SweepSpec& spec,
           directory));
     }
     const Json saved = read_json_file(sweep_path);
-    if (saved.value("spec", Json()) != sweep_json["spec"] ||
-        saved.value("base", Json()) != sweep_json["base"]) {
-      throw InputError(fmt::format("--resume {}: the sweep differs from the one started there ({})",
-                                   directory, sweep_path));
+    const Json there = {{"spec", saved.value("spec", Json())},
+                        {"base", saved.value("base", Json())}};
+    const Json here = {{"spec", sweep_json["spec"]}, {"base", sweep_json["base"]}};
+    if (there != here) {
+      throw InputError(
+          fmt::format("--resume {}: the sweep differs from the one started there ({}): {}",
+                      directory, sweep_path, first_difference(there, here)));
     }
   } else if (fs::exists(dir) && !fs::is_empty(dir)) {
     throw InputError(fmt::format("--out {}: the directory exists and is not a sweep", directory));
@@ -142,6 +128,7 @@ SweepPlan SweepPlan::create(const ConfigDocument& base, const SweepSpec& spec,
                           {"sweep_point", plan.run_id(i)}};
     fs::create_directories(run_dir);
     write_json_atomic(run_dir + "/config.json", config);
+    if (spec.command == "simulate") mark_output_of(run_dir, "simulate");
   }
   write_file_atomic(dir + "/index.csv", index_csv);
   write_file_atomic(dir + "/commands.txt", commands);

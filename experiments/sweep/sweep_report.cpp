@@ -4,12 +4,12 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <set>
 
+#include "core/error.h"
 #include "core/files.h"
-#include "experiments/sweep/csv_text.h"
+#include "experiments/csv_text.h"
 #include "experiments/sweep/run_outcomes.h"
 
 namespace guidedrl {
@@ -35,18 +35,13 @@ struct PointResult {
   Json closed_loop;  // simulate points of linear priors
 };
 
-std::string cell_text(const Json& value) {
-  return value.is_string() ? value.get<std::string>() : value.dump();
-}
-
 std::string number_text(double v) { return fmt::format("{:.6g}", v); }
 
+// A sweep's report is written while runs are unfinished: a missing or half-written file is null.
 Json read_json_or_null(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return nullptr;
   try {
-    return Json::parse(in);
-  } catch (const Json::parse_error&) {
+    return read_json_file(path);
+  } catch (const InputError&) {
     return nullptr;
   }
 }

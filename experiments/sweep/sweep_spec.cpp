@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -148,9 +149,9 @@ SweepAxis read_axis(ConfigReader& axes, const std::string& path, const Json& spe
 
 SweepAxis zip_group(ConfigReader group, const Json& members) {
   SweepAxis axis;
-  if (!members.is_object() || members.empty()) {
-    throw InputError(fmt::format("{}: {}: expected an object of config path -> values",
-                                 group.origin().file, group.path()));
+  if (members.empty()) {  // (the reader has checked that it is an object)
+    throw InputError(fmt::format("{}: {} = {{}}: expected an object of config path -> values",
+                                 group.origin().source_of(group.path()), group.path()));
   }
   std::vector<std::vector<Json>> columns;
   for (const auto& [path, spec] : members.items()) {
@@ -187,6 +188,25 @@ SweepAxis cli_axis(const std::string& assignment) {
     start = comma + 1;
   }
   return axis;
+}
+
+// A --sweep axis replaces the config's own axis on the same path (the command line overrides the
+// file), except inside a zip group, whose paths vary together.
+void add_cli_axis(SweepSpec& spec, SweepAxis axis, const std::string& assignment) {
+  const std::string& path = axis.paths.front();
+  for (SweepAxis& existing : spec.axes) {
+    if (std::find(existing.paths.begin(), existing.paths.end(), path) == existing.paths.end()) {
+      continue;
+    }
+    if (existing.paths.size() > 1) {
+      throw InputError(
+          fmt::format("--sweep {}: {} is swept in a sweep.zip group with {}; change it there",
+                      assignment, path, fmt::join(existing.paths, ", ")));
+    }
+    existing = std::move(axis);
+    return;
+  }
+  spec.axes.push_back(std::move(axis));
 }
 
 }  // namespace
@@ -267,13 +287,28 @@ SweepSpec read_sweep(ConfigDocument& doc, const std::vector<std::string>& cli_ax
         sweep.fail("zip", "expected an object (path -> values) or a list of them");
       }
     }
-    for (const auto& assignment : cli_axes) spec.axes.push_back(cli_axis(assignment));
+    const std::vector<std::string> file_paths = spec.paths();
+    for (size_t i = 0; i < file_paths.size(); ++i) {
+      if (std::find(file_paths.begin(), file_paths.begin() + i, file_paths[i]) !=
+          file_paths.begin() + i) {
+        sweep.fail(sweep.has("zip") ? "zip" : "axes",
+                   fmt::format("\"{}\" is swept twice; give each path one axis", file_paths[i]));
+      }
+    }
+    for (const auto& assignment : cli_axes) add_cli_axis(spec, cli_axis(assignment), assignment);
     std::vector<std::string> defaults;
     for (const auto& path : spec.paths()) {
       if (path != "seed") defaults.push_back(path);
     }
     ConfigReader report = sweep.child("report");
     spec.group_by = report.strings("group_by", defaults);
+    const std::vector<std::string> swept = spec.paths();
+    for (const auto& path : spec.group_by) {
+      if (std::find(swept.begin(), swept.end(), path) == swept.end()) {
+        report.fail("group_by", fmt::format("\"{}\" is not a swept path; swept are: {}", path,
+                                            fmt::join(swept, ", ")));
+      }
+    }
     spec.metrics = report.strings("metrics", std::vector<std::string>{});
     report.done();
     sweep.done();

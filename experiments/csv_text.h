@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include "core/config.h"
+
 namespace guidedrl {
 
 // One CSV line (RFC 4180 quoting where a cell needs it), ending in '\n'.
@@ -20,6 +22,11 @@ inline std::string csv_line(const std::vector<std::string>& cells) {
     line += '"';
   }
   return line + '\n';
+}
+
+// A JSON value as a CSV cell: a string without its quotes, anything else as JSON.
+inline std::string cell_text(const Json& value) {
+  return value.is_string() ? value.get<std::string>() : value.dump();
 }
 
 }  // namespace guidedrl

@@ -1,0 +1,27 @@
+#include "core/env.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "core/error.h"
+
+namespace guidedrl {
+
+const std::vector<std::string>& required_signals() {
+  static const std::vector<std::string> names = {"time",       "x",     "v",        "abs_acc",
+                                                 "ground_acc", "force", "force_rl", "force_prior"};
+  return names;
+}
+
+int signal_index(const std::vector<std::string>& names, const std::string& name,
+                 const std::string& where) {
+  const auto it = std::find(names.begin(), names.end(), name);
+  if (it == names.end()) {
+    throw InputError(fmt::format("{}: the env has no signal \"{}\"; it has: {}", where, name,
+                                 fmt::join(names, ", ")));
+  }
+  return static_cast<int>(it - names.begin());
+}
+
+}  // namespace guidedrl
