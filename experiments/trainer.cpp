@@ -185,6 +185,10 @@ Trainer::Trainer(ConfigDocument doc, std::string run_directory)
   for (const auto& record : eval_.records) {
     evaluators_.push_back(std::make_unique<RecordEvaluator>(record, blocks));
   }
+  // Built now, so that a bad test record fails before training rather than after it.
+  for (const auto& record : test_.records) {
+    test_evaluators_.push_back(std::make_unique<RecordEvaluator>(record, blocks));
+  }
 }
 
 Trainer::~Trainer() = default;
@@ -461,13 +465,11 @@ Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
   if (status == RunStatus::kOk) {
     load_checkpoint("best");
     agent_->export_policy(directory_ + "/policy.ts.pt");
-    const EvaluationBlocks blocks{doc_.root["env"], doc_.root["prior"], test_.lqr_baseline,
-                                  doc_.origin};
     Json test = Json::object();
-    for (const auto& record : test_.records) {
-      RecordEvaluator evaluator(record, blocks);
-      Json metrics = evaluator.evaluate(*agent_, derive_seed(seed_, "test"),
-                                        directory_ + "/eval/" + record.name);
+    for (size_t r = 0; r < test_.records.size(); ++r) {
+      const EvalRecord& record = test_.records[r];
+      Json metrics = test_evaluators_[r]->evaluate(*agent_, derive_seed(seed_, "test"),
+                                                   directory_ + "/eval/" + record.name);
       for (const char* baseline : {"uncontrolled", "lqr", "prior"}) {
         if (!metrics.contains(baseline)) continue;
         Json ratios;

@@ -54,7 +54,8 @@ class Trainer {
   TestOptions test_;
   ControlledEnv env_;
   ControlledEnv uncontrolled_env_;  // the training records without control, for safety metrics
-  std::vector<std::unique_ptr<RecordEvaluator>> evaluators_;
+  std::vector<std::unique_ptr<RecordEvaluator>> evaluators_;       // eval.records
+  std::vector<std::unique_ptr<RecordEvaluator>> test_evaluators_;  // test.records
   std::unique_ptr<Agent> agent_;
   std::unique_ptr<State> state_;
   std::unique_ptr<CsvLog> progress_;

@@ -185,3 +185,17 @@ TEST_CASE("eval tests against the run's own LQR baseline, at alpha = 1 as the ru
   CHECK(eval_lqr["rms_abs_acceleration"] == run_lqr["rms_abs_acceleration"]);
   CHECK(eval_lqr["peak_force"] == run_lqr["peak_force"]);
 }
+
+TEST_CASE("a bad test record fails before training, leaving no run directory") {
+  TempDir dir;
+  Json config = tiny_config(1);
+  config["test"]["records"][0] = {{"name", "x"}, {"type", "record"}, {"path", "missing.csv"}};
+  write_text(dir.file("config.json"), config.dump());
+  const CommandResult r =
+      run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
+  INFO(r.err);
+  CHECK(r.status == 2);
+  CHECK(line_count(r.err) == 1);
+  CHECK(r.err.find("missing.csv") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir.file("run")));
+}
