@@ -441,7 +441,10 @@ void apply_overrides(ConfigDocument& doc, const std::vector<std::string>& assign
 std::string ConfigOrigin::source_of(const std::string& path) const {
   for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) {
     const std::string& set = it->first;
-    if (path == set || path.rfind(set + ".", 0) == 0) return it->second;
+    // The override set this value, or something inside it (a typo'd section: --set trian.x=1).
+    if (path == set || path.rfind(set + ".", 0) == 0 || set.rfind(path + ".", 0) == 0) {
+      return it->second;
+    }
   }
   return file;
 }
