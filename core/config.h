@@ -33,7 +33,6 @@ struct Range {
   static Range non_negative() { return {0.0, std::nullopt, false, false}; }
   static Range at_least(double v) { return {v, std::nullopt, false, false}; }
   static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
-  static Range unit_open() { return {0.0, 1.0, true, false}; }  // (0, 1]
 
   bool contains(double v) const;
   std::string describe() const;  // e.g. "> 0", "in [0, 1]"

@@ -29,8 +29,6 @@ class Registry {
     return true;
   }
 
-  bool contains(const std::string& name) const { return factories_.count(name) > 0; }
-
   std::vector<std::string> names() const {
     std::vector<std::string> out;
     for (const auto& entry : factories_) out.push_back(entry.first);

@@ -31,8 +31,6 @@ class ReplayBuffer {
   const ReplayBatch& sample(torch::Generator& generator, bool with_replacement);
 
   int64_t size() const { return size_; }
-  int64_t capacity() const { return capacity_; }
-  int64_t batch_size() const { return batch_size_; }
   // Row indices of the last sample, [B].
   const torch::Tensor& indices() const { return indices_; }
 

@@ -57,8 +57,7 @@ DuffingEnv::DuffingEnv(const DuffingEnvOptions& options,
       ground_motion_(std::move(ground_motion)),
       controller_(std::move(prior), options.force_limit),
       dopri_(options.dopri),
-      history_(controller_.guided() ? 4 : 3, options.history),
-      observed_signals_(controller_.guided() ? 4 : 3) {
+      history_(controller_.guided() ? 4 : 3, options.history) {
   step_.observation.resize(history_.size());
   step_.info.signals.resize(kSignalCount);
   reset_signals_.resize(kSignalCount);

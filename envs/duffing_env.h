@@ -48,8 +48,6 @@ class DuffingEnv : public Env {
   std::optional<LinearModel> linearization() const override;
   const Prior* prior() const override { return controller_.prior(); }
 
-  const DuffingEnvOptions& options() const { return options_; }
-
  private:
   void integrate(double u, double t0, double t1);
   void observe(double abs_acc, double ground_acc, double rl, double prior_next);
@@ -60,7 +58,6 @@ class DuffingEnv : public Env {
   GroundAccelerationTrack track_;
   DormandPrince<2> dopri_;
   ObservationHistory history_;
-  int observed_signals_;  // 3 without a prior column, 4 with
 
   OdeState<2> state_{};
   double prior_now_ = 0.0;  // α·fψ at the current state (observed, then applied next step)

@@ -1,6 +1,5 @@
 #include "policies/flat_adam.h"
 
-#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -11,11 +10,6 @@ FlatAdam::FlatAdam(torch::nn::Module& module, double learning_rate)
       exp_avg_(torch::zeros({parameters_.size()})),
       exp_avg_sq_(torch::zeros({parameters_.size()})),
       learning_rate_(learning_rate) {}
-
-void FlatAdam::zero_grad() {
-  parameters_.bind();
-  std::fill_n(parameters_.gradients().data_ptr<float>(), parameters_.size(), 0.0f);
-}
 
 namespace {
 

@@ -13,12 +13,10 @@ class FlatAdam {
  public:
   FlatAdam(torch::nn::Module& module, double learning_rate);
 
-  void zero_grad();
   void step();
   // step(), and in the same pass over the buffers the Polyak average of a target network with the
   // stepped parameters, target ← target + tau (p - target), rounded as torch's lerp_ rounds it.
   void step_and_average(FlatParameters& target, double tau);
-  double learning_rate() const { return learning_rate_; }
   void set_learning_rate(double learning_rate) { learning_rate_ = learning_rate; }
   FlatParameters& parameters() { return parameters_; }
 

@@ -20,10 +20,7 @@ ControlSplit GuidedController::compose(double rl, double prior) const {
   split.rl = rl;
   split.prior = prior;
   split.total = split.rl + split.prior;
-  if (force_limit_ && std::abs(split.total) > *force_limit_) {
-    split.total = std::clamp(split.total, -*force_limit_, *force_limit_);
-    split.saturated = true;
-  }
+  if (force_limit_) split.total = std::clamp(split.total, -*force_limit_, *force_limit_);
   return split;
 }
 

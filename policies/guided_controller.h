@@ -14,7 +14,6 @@ struct ControlSplit {
   double rl = 0.0;     // RL part (before the prior is added)
   double prior = 0.0;  // α · fψ(state)
   double total = 0.0;  // applied force, after saturation
-  bool saturated = false;
 };
 
 class GuidedController {

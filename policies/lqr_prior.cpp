@@ -35,6 +35,10 @@ Eigen::MatrixXd matrix_or(ConfigReader& block, const std::string& key,
   return to_matrix(block.matrix(key));
 }
 
+const char* design_name(Design design) {
+  return design == Design::kContinuous ? "continuous" : "discrete";
+}
+
 // The config key a Riccati argument comes from.
 std::string config_key(const std::string& argument) {
   if (argument == "Q" || argument == "(Q^1/2, A)") return "Q";
@@ -75,10 +79,6 @@ Eigen::Matrix2d LinearOscillator::A() const {
 }
 
 Eigen::Vector2d LinearOscillator::B() const { return {0.0, 1.0 / mass}; }
-
-const char* design_name(Design design) {
-  return design == Design::kContinuous ? "continuous" : "discrete";
-}
 
 LqrPriorOptions LqrPriorOptions::from_config(ConfigReader& block, const PriorContext& context) {
   if (context.state_dim != 2 || context.force_dim != 1) {

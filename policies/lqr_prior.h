@@ -37,8 +37,6 @@ struct LqrPriorOptions {
   static LqrPriorOptions from_config(ConfigReader& block, const PriorContext& context);
 };
 
-const char* design_name(LqrPriorOptions::Design design);
-
 struct LqrDesign {
   Eigen::RowVector2d gain;                                          // K
   std::optional<double> residual;                                   // none for an explicit gain

@@ -19,6 +19,13 @@ Mlp network(uint64_t seed) {
   return Mlp(7, MlpOptions{{32, 32}, Activation::kLeakyRelu}, 1);
 }
 
+// Zeroes the flat gradient buffer, re-binding the parameters first (as a step would).
+void zero_grad(FlatAdam& adam) {
+  FlatParameters& flat = adam.parameters();
+  flat.bind();
+  flat.gradients().zero_();
+}
+
 // One loss on a fixed random batch, so both copies see the same gradients at every step.
 void backward_on(Mlp& net, const torch::Tensor& x, const torch::Tensor& y) {
   (net->forward(x) - y).square().mean().backward();
@@ -38,7 +45,7 @@ TEST_CASE("FlatAdam follows torch::optim::Adam for 100 steps with a learning-rat
       flat.set_learning_rate(1e-3);
       set_adam_learning_rate(reference, 1e-3);
     }
-    flat.zero_grad();
+    zero_grad(flat);
     backward_on(flat_net, x, y);
     flat.step();
     reference.zero_grad();
@@ -54,7 +61,7 @@ TEST_CASE("FlatAdam follows torch::optim::Adam for 100 steps with a learning-rat
 TEST_CASE("backward writes the flat gradient buffer, and bind() survives a module reload") {
   Mlp net = network(3);
   FlatAdam adam(*net, 1e-3);
-  adam.zero_grad();
+  zero_grad(adam);
   backward_on(net, torch::randn({16, 7}), torch::randn({16, 1}));
   double from_parameters = 0;
   for (const auto& p : net->parameters()) from_parameters += p.grad().abs().sum().item<double>();
@@ -71,7 +78,7 @@ TEST_CASE("backward writes the flat gradient buffer, and bind() survives a modul
   torch::serialize::InputArchive in;
   in.load_from(bytes);
   net->load(in);
-  adam.zero_grad();
+  zero_grad(adam);
   CHECK(max_parameter_difference(*net, *saved) == 0.0);
   CHECK(adam.parameters().values().data_ptr<float>() == net->parameters()[0].data_ptr<float>());
   backward_on(net, torch::randn({16, 7}), torch::randn({16, 1}));
@@ -87,10 +94,10 @@ TEST_CASE("the Polyak average fused into the Adam step equals step() then the pe
     torch::manual_seed(7);
     for (int step = 0; step < 10; ++step) {
       const torch::Tensor x = torch::randn({32, 7}), y = torch::randn({32, 1});
-      fused.zero_grad();
+      zero_grad(fused);
       backward_on(fused_net, x, y);
       fused.step_and_average(fused_target_flat, tau);
-      plain.zero_grad();
+      zero_grad(plain);
       backward_on(plain_net, x, y);
       plain.step();
       polyak_update(*plain_target, *plain_net, tau);

@@ -23,8 +23,6 @@ TEST_CASE("twin Q critics are two independent linear-output networks on [s, a]")
   CHECK(q1.sizes() == torch::IntArrayRef({64}));
   CHECK(torch::allclose(q1, critic->q1()->forward(torch::cat({s, a}, 1)).squeeze(1)));
   CHECK_FALSE(torch::allclose(q1, q2));
-  const torch::Tensor m = critic->min_q(s, a);
-  CHECK(torch::equal(m, torch::min(q1, q2)));
   // A linear output reaches negative values (unlike the Lyapunov critic).
   CHECK((q1 < 0).any().item<bool>());
 }

@@ -41,7 +41,6 @@ class KanaiTajimiGenerator {
   explicit KanaiTajimiGenerator(const KanaiTajimiOptions& options);
 
   const KanaiTajimiOptions& options() const { return options_; }
-  size_t samples() const { return samples_; }
 
   // One realisation; the record's name is "kanai_tajimi:<seed>".
   GroundMotionRecord generate(uint64_t seed) const;

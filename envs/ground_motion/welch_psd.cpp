@@ -52,7 +52,6 @@ PowerSpectrum welch_psd(const std::vector<std::shared_ptr<const GroundMotionReco
   }
 
   PowerSpectrum out;
-  out.segment_samples = segment_samples;
   out.omega.resize(n / 2 + 1);
   out.density.assign(n / 2 + 1, 0.0);
   for (size_t k = 0; k <= n / 2; ++k) out.omega[k] = 2.0 * kPi * k / (n * dt);

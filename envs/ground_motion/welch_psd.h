@@ -10,7 +10,6 @@ namespace guidedrl {
 // A one-sided frequency grid with the two-sided density S(omega) on it [per rad/s], so that the
 // variance is the integral of S over all omega (the convention of KanaiTajimiGenerator::psd).
 struct PowerSpectrum {
-  int segment_samples = 0;
   std::vector<double> omega;    // [rad/s], 0 to the Nyquist frequency
   std::vector<double> density;  // S(omega)
 };

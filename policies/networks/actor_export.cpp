@@ -20,8 +20,9 @@ std::string activation_source(Activation activation, const std::string& x) {
   return x;
 }
 
-}  // namespace
-
+// The deterministic policy observation [B, obs_dim] -> action_scale · tanh(mean) [B, action_dim]
+// as a TorchScript module holding copies of the actor's parameters: runnable by
+// torch::jit::load without this library.
 torch::jit::Module script_deterministic_actor(const SquashedGaussianActorImpl& actor,
                                               double action_scale) {
   torch::jit::Module module("GuidedRLDeterministicActor");
@@ -44,6 +45,8 @@ torch::jit::Module script_deterministic_actor(const SquashedGaussianActorImpl& a
   module.eval();
   return module;
 }
+
+}  // namespace
 
 void export_deterministic_actor(const SquashedGaussianActorImpl& actor, double action_scale,
                                 const std::string& path) {

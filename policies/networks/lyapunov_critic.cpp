@@ -8,11 +8,7 @@ LyapunovCriticImpl::LyapunovCriticImpl(int64_t observation_dim, int64_t action_d
 
 torch::Tensor LyapunovCriticImpl::forward(const torch::Tensor& observation,
                                           const torch::Tensor& action) {
-  return forward_joint(torch::cat({observation, action}, -1));
-}
-
-torch::Tensor LyapunovCriticImpl::forward_joint(const torch::Tensor& observation_action) {
-  return network_->forward(observation_action).square().sum(-1);
+  return network_->forward(torch::cat({observation, action}, -1)).square().sum(-1);
 }
 
 }  // namespace guidedrl

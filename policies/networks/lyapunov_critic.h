@@ -14,8 +14,6 @@ class LyapunovCriticImpl : public torch::nn::Module {
 
   // [B] from observation [B, obs_dim] and action [B, action_dim].
   torch::Tensor forward(const torch::Tensor& observation, const torch::Tensor& action);
-  // [B] from the concatenated input [B, obs_dim + action_dim].
-  torch::Tensor forward_joint(const torch::Tensor& observation_action);
 
   Mlp& network() { return network_; }
   const Mlp& network() const { return network_; }

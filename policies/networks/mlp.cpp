@@ -19,6 +19,34 @@ void orthogonal_(torch::Tensor& weight, double gain, torch::Generator& generator
   weight.copy_(wide ? q.t() : q).mul_(gain);
 }
 
+// In place: MlpImpl::forward says why autograd allows it.
+void activate_(torch::Tensor& x, Activation activation) {
+  switch (activation) {
+    case Activation::kLeakyRelu:
+      torch::leaky_relu_(x, kLeakyReluSlope);
+      return;
+    case Activation::kRelu:
+      torch::relu_(x);
+      return;
+    case Activation::kTanh:
+      torch::tanh_(x);
+      return;
+  }
+}
+
+// The gain torch.nn.init.calculate_gain recommends for the activation.
+double activation_gain(Activation activation) {
+  switch (activation) {
+    case Activation::kLeakyRelu:
+      return std::sqrt(2.0 / (1.0 + kLeakyReluSlope * kLeakyReluSlope));
+    case Activation::kRelu:
+      return std::sqrt(2.0);
+    case Activation::kTanh:
+      return 5.0 / 3.0;
+  }
+  return 1.0;
+}
+
 }  // namespace
 
 MlpOptions MlpOptions::from_config(ConfigReader& block, const MlpOptions& defaults) {
@@ -46,44 +74,6 @@ Initialization read_initialization(ConfigReader& block, const std::string& key,
   return static_cast<Initialization>(
       std::find(kInitializationNames.begin(), kInitializationNames.end(), name) -
       kInitializationNames.begin());
-}
-
-torch::Tensor activate(const torch::Tensor& x, Activation activation) {
-  switch (activation) {
-    case Activation::kLeakyRelu:
-      return torch::leaky_relu(x, kLeakyReluSlope);
-    case Activation::kRelu:
-      return torch::relu(x);
-    case Activation::kTanh:
-      return torch::tanh(x);
-  }
-  return x;
-}
-
-void activate_(torch::Tensor& x, Activation activation) {
-  switch (activation) {
-    case Activation::kLeakyRelu:
-      torch::leaky_relu_(x, kLeakyReluSlope);
-      return;
-    case Activation::kRelu:
-      torch::relu_(x);
-      return;
-    case Activation::kTanh:
-      torch::tanh_(x);
-      return;
-  }
-}
-
-double activation_gain(Activation activation) {
-  switch (activation) {
-    case Activation::kLeakyRelu:
-      return std::sqrt(2.0 / (1.0 + kLeakyReluSlope * kLeakyReluSlope));
-    case Activation::kRelu:
-      return std::sqrt(2.0);
-    case Activation::kTanh:
-      return 5.0 / 3.0;
-  }
-  return 1.0;
 }
 
 MlpImpl::MlpImpl(int64_t input_dim, const MlpOptions& options, int64_t output_dim)

@@ -35,12 +35,6 @@ struct MlpOptions {
 Initialization read_initialization(ConfigReader& block, const std::string& key,
                                    Initialization fallback);
 
-torch::Tensor activate(const torch::Tensor& x, Activation activation);
-// In place, for tensors autograd does not need before the activation.
-void activate_(torch::Tensor& x, Activation activation);
-// The gain torch.nn.init.calculate_gain recommends for the activation.
-double activation_gain(Activation activation);
-
 // Linear layers input -> widths[0] -> ... -> widths[n-1] with the activation after each, then
 // (when output_dim > 0) a linear output layer.
 class MlpImpl : public torch::nn::Module {

@@ -13,10 +13,4 @@ std::pair<torch::Tensor, torch::Tensor> TwinQCriticImpl::forward(const torch::Te
   return {q1_->forward(input).squeeze(-1), q2_->forward(input).squeeze(-1)};
 }
 
-torch::Tensor TwinQCriticImpl::min_q(const torch::Tensor& observation,
-                                     const torch::Tensor& action) {
-  auto [q1, q2] = forward(observation, action);
-  return torch::min(q1, q2);
-}
-
 }  // namespace guidedrl

@@ -14,8 +14,6 @@ class TwinQCriticImpl : public torch::nn::Module {
   // Q1 and Q2, each [B].
   std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& observation,
                                                   const torch::Tensor& action);
-  // min(Q1, Q2), [B].
-  torch::Tensor min_q(const torch::Tensor& observation, const torch::Tensor& action);
 
   Mlp& q1() { return q1_; }
   Mlp& q2() { return q2_; }
