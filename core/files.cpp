@@ -12,19 +12,26 @@ namespace guidedrl {
 namespace fs = std::filesystem;
 
 void write_file_atomic(const std::string& path, const std::string& content) {
-  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
-  {
+  write_atomic(path, [&](const std::string& temporary) {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError(path + ": cannot write (does its directory exist?)");
     out << content;
     out.flush();
     if (!out) throw InputError(path + ": write failed");
-  }
-  fs::rename(temporary, path);
+  });
 }
 
 void write_json_atomic(const std::string& path, const Json& value) {
   write_file_atomic(path, value.dump(2) + "\n");
+}
+
+void write_atomic(const std::string& path, const std::function<void(const std::string&)>& write) {
+  // The pid keeps two processes writing the same path off each other's temporary.
+  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
+  write(temporary);
+  std::error_code error;
+  fs::rename(temporary, path, error);
+  if (error) throw InputError(path + ": cannot move into place: " + error.message());
 }
 
 StagedDirectory::StagedDirectory(std::string final_path) : final_(std::move(final_path)) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "core/config.h"
@@ -10,6 +11,9 @@ namespace guidedrl {
 // reader never sees a half-written file.
 void write_file_atomic(const std::string& path, const std::string& content);
 void write_json_atomic(const std::string& path, const Json& value);
+// The same for any writer: `write` fills the temporary path it is given, which then replaces
+// `path`.
+void write_atomic(const std::string& path, const std::function<void(const std::string&)>& write);
 
 // Creates a fresh staging directory for `final_path` (same parent, hidden name) and, on commit(),
 // renames it to `final_path`. Destroyed uncommitted, it removes itself: a failed command leaves

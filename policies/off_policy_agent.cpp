@@ -10,6 +10,7 @@
 #include <mutex>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/seeding.h"
 #include "policies/checkpoint_parts.h"
 #include "policies/networks/actor_export.h"
@@ -115,11 +116,8 @@ void OffPolicyAgent::save(const std::string& directory) const {
   save_state(state);
   archive.write(algorithm(), state);
   // Written beside, then renamed: an interrupted save leaves the previous checkpoint intact.
-  const std::string path = (fs::path(directory) / kCheckpointFile).string();
-  const std::string partial = path + ".partial";
-  archive.save_to(partial);
-  fs::rename(partial, path, error);
-  if (error) throw InputError(path + ": cannot write checkpoint: " + error.message());
+  write_atomic((fs::path(directory) / kCheckpointFile).string(),
+               [&](const std::string& temporary) { archive.save_to(temporary); });
 }
 
 void OffPolicyAgent::load(const std::string& directory) {
