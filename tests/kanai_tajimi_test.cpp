@@ -11,7 +11,6 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 const auto kOrigin = std::make_shared<ConfigOrigin>(ConfigOrigin{"test.json", ""});
 
 KanaiTajimiOptions tajimi(double dt) {
@@ -50,7 +49,7 @@ KanaiTajimiOptions options_of(const std::string& text) {
 }  // namespace
 
 TEST_CASE("the Van Loan discretisation is exact at any dt: P = Phi P Phi' + Qd") {
-  const double closed_form = kPi * 0.01 * 15.6 * (1 + 4 * 0.36) / (2 * 0.6);
+  const double closed_form = M_PI * 0.01 * 15.6 * (1 + 4 * 0.36) / (2 * 0.6);
   REQUIRE(closed_form == Approx(0.9965).margin(1e-4));
   for (double dt : {0.001, 0.02, 0.5}) {
     KanaiTajimiOptions o = tajimi(dt);

@@ -6,11 +6,12 @@
 #include <random>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "core/seeding.h"
+
 namespace guidedrl {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kMaxSamples = 1e8;  // 800 MB of samples: surely a wrong dt or duration
 
 // Box-Muller on std::mt19937_64: unlike std::normal_distribution, the same on every standard
@@ -24,13 +25,12 @@ class StandardNormal {
       has_spare_ = false;
       return spare_;
     }
-    constexpr double kUnit = 1.0 / 9007199254740992.0;                     // 2^-53
-    const double u1 = static_cast<double>((engine_() >> 11) + 1) * kUnit;  // (0, 1]: log finite
-    const double u2 = static_cast<double>(engine_() >> 11) * kUnit;
-    const double radius = std::sqrt(-2.0 * std::log(u1));
-    spare_ = radius * std::sin(2.0 * kPi * u2);
+    const double u1 = unit_draw(engine_) + 0x1.0p-53;  // (0, 1], exactly
+    const double u2 = unit_draw(engine_);
+    const PolarNormal z = box_muller(u1, u2);
+    spare_ = z.radius * std::sin(z.angle);
     has_spare_ = true;
-    return radius * std::cos(2.0 * kPi * u2);
+    return z.radius * std::cos(z.angle);
   }
 
   void fill(Eigen::VectorXd& z) {
@@ -135,7 +135,7 @@ KanaiTajimiGenerator::KanaiTajimiGenerator(const KanaiTajimiOptions& options)
   }
 
   // Van Loan: exp([[-A, G q G'], [0, A']] dt) = [[., M12], [0, M22]], Phi = M22', Qd = Phi M12.
-  const Eigen::MatrixXd w = (2.0 * kPi * options.s0) * g * g.transpose();
+  const Eigen::MatrixXd w = (2.0 * M_PI * options.s0) * g * g.transpose();
   Eigen::MatrixXd m = Eigen::MatrixXd::Zero(2 * n, 2 * n);
   m.topLeftCorner(n, n) = -a;
   m.topRightCorner(n, n) = w;

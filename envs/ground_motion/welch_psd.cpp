@@ -8,8 +8,6 @@ namespace guidedrl {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // In-place iterative radix-2 FFT (size a power of two).
 void fft(std::vector<std::complex<double>>& x) {
   const size_t n = x.size();
@@ -20,7 +18,7 @@ void fft(std::vector<std::complex<double>>& x) {
     if (i < j) std::swap(x[i], x[j]);
   }
   for (size_t length = 2; length <= n; length <<= 1) {
-    const std::complex<double> root = std::polar(1.0, -2.0 * kPi / length);
+    const std::complex<double> root = std::polar(1.0, -2.0 * M_PI / length);
     for (size_t start = 0; start < n; start += length) {
       std::complex<double> w = 1.0;
       for (size_t k = 0; k < length / 2; ++k) {
@@ -47,14 +45,14 @@ PowerSpectrum welch_psd(const std::vector<std::shared_ptr<const GroundMotionReco
   std::vector<double> window(n);
   double window_power = 0.0;
   for (size_t i = 0; i < n; ++i) {
-    window[i] = 0.5 - 0.5 * std::cos(2.0 * kPi * i / n);  // periodic Hann: exact half overlap
+    window[i] = 0.5 - 0.5 * std::cos(2.0 * M_PI * i / n);  // periodic Hann: exact half overlap
     window_power += window[i] * window[i];
   }
 
   PowerSpectrum out;
   out.omega.resize(n / 2 + 1);
   out.density.assign(n / 2 + 1, 0.0);
-  for (size_t k = 0; k <= n / 2; ++k) out.omega[k] = 2.0 * kPi * k / (n * dt);
+  for (size_t k = 0; k <= n / 2; ++k) out.omega[k] = 2.0 * M_PI * k / (n * dt);
   std::vector<std::complex<double>> buffer(n);
   size_t segments = 0;
   for (const auto& record : records) {
@@ -70,7 +68,7 @@ PowerSpectrum welch_psd(const std::vector<std::shared_ptr<const GroundMotionReco
   }
   // Periodogram dt / (2 pi sum w^2) |X_k|^2: its sum over all 2 pi / (n dt)-spaced bins of
   // (-pi/dt, pi/dt) is the windowed mean square (Parseval).
-  const double scale = dt / (2.0 * kPi * window_power * segments);
+  const double scale = dt / (2.0 * M_PI * window_power * segments);
   for (double& value : out.density) value *= scale;
   return out;
 }

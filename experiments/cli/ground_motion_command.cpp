@@ -4,6 +4,7 @@
 // analytical ones when the block is a generator.
 #include <fmt/format.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "core/files.h"
@@ -23,7 +24,6 @@ using Records = std::vector<std::shared_ptr<const GroundMotionRecord>>;
 // scatter of about 2 % per frequency.
 constexpr int kMaxSegment = 256;
 constexpr int kAliases = 2000;  // images of S summed each side; the tail left is < 1e-3 of S
-constexpr double kPi = 3.14159265358979323846;
 
 std::string record_csv(const GroundMotionRecord& record) {
   fmt::memory_buffer out;
@@ -60,7 +60,7 @@ Json spectrum(const Records& records, const KanaiTajimiGenerator* generator) {
   if (generator) {
     // The samples' own PSD is S folded into (-pi/dt, pi/dt): aliasing lifts it above S near the
     // Nyquist frequency.
-    const double sampling = 2.0 * kPi / records.front()->dt;
+    const double sampling = 2.0 * M_PI / records.front()->dt;
     std::vector<double> analytical, aliased;
     for (double omega : psd.omega) {
       analytical.push_back(generator->psd(omega));

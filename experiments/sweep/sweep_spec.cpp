@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "core/seeding.h"
 
 namespace guidedrl {
 
@@ -65,15 +66,13 @@ std::vector<Json> linspace_values(const ConfigReader& where, const std::string& 
   return values;
 }
 
-// Uniform in [0, 1) from 53 random bits: the same draws on every platform.
-double unit_draw(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-
 double draw(std::mt19937_64& rng, const std::string& distribution, double p1, double p2) {
   if (distribution == "uniform") return p1 + (p2 - p1) * unit_draw(rng);
   if (distribution == "loguniform")
     return std::exp(std::log(p1) + std::log(p2 / p1) * unit_draw(rng));
-  const double u1 = 1.0 - unit_draw(rng), u2 = unit_draw(rng);  // Box-Muller, u1 in (0, 1]
-  return p1 + p2 * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  const double u1 = 1.0 - unit_draw(rng), u2 = unit_draw(rng);
+  const PolarNormal z = box_muller(u1, u2);
+  return p1 + p2 * z.radius * std::cos(z.angle);
 }
 
 SweepAxis random_axis(ConfigReader axes, const std::string& path) {
