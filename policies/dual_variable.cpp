@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "policies/adam_constants.h"
+
 namespace guidedrl {
 
 namespace {
-
-constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kEpsilon = 1e-8;
 
 float read_float(torch::serialize::InputArchive& archive, const char* key) {
   torch::Tensor t;
@@ -31,14 +31,15 @@ double DualVariable::update(double signal) {
   // addcmul_ kernels fuse the multiply-add, its addcdiv_ does not.
   const float g = static_cast<float>(-signal);
   ++steps_;
-  const double bias_correction1 = 1.0 - std::pow(kBeta1, static_cast<double>(steps_));
-  const double bias_correction2 = 1.0 - std::pow(kBeta2, static_cast<double>(steps_));
-  exp_avg_ = std::fma(static_cast<float>(1.0 - kBeta1), g, exp_avg_ * static_cast<float>(kBeta1));
-  exp_avg_sq_ =
-      std::fma(static_cast<float>(1.0 - kBeta2) * g, g, exp_avg_sq_ * static_cast<float>(kBeta2));
+  const double bias_correction1 = 1.0 - std::pow(kAdamBeta1, static_cast<double>(steps_));
+  const double bias_correction2 = 1.0 - std::pow(kAdamBeta2, static_cast<double>(steps_));
+  exp_avg_ =
+      std::fma(static_cast<float>(1.0 - kAdamBeta1), g, exp_avg_ * static_cast<float>(kAdamBeta1));
+  exp_avg_sq_ = std::fma(static_cast<float>(1.0 - kAdamBeta2) * g, g,
+                         exp_avg_sq_ * static_cast<float>(kAdamBeta2));
   const float denominator =
       std::sqrt(exp_avg_sq_) / static_cast<float>(std::sqrt(bias_correction2)) +
-      static_cast<float>(kEpsilon);
+      static_cast<float>(kAdamEpsilon);
   log_value_ += static_cast<float>(-learning_rate_ / bias_correction1) * exp_avg_ / denominator;
   return loss;
 }

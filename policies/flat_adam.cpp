@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "policies/adam_constants.h"
+
 namespace guidedrl {
 
 FlatAdam::FlatAdam(torch::nn::Module& module, double learning_rate)
@@ -67,13 +69,13 @@ void FlatAdam::step_and_average(FlatParameters& target, double tau) {
 void FlatAdam::run_step(float* target, double tau) {
   parameters_.bind();
   ++steps_;
-  const double bias_correction1 = 1.0 - std::pow(kBeta1, static_cast<double>(steps_));
-  const double bias_correction2 = 1.0 - std::pow(kBeta2, static_cast<double>(steps_));
-  const AdamCoefficients c{static_cast<float>(kBeta1),
-                           static_cast<float>(kBeta2),
-                           static_cast<float>(1.0 - kBeta1),
-                           static_cast<float>(1.0 - kBeta2),
-                           static_cast<float>(kEpsilon),
+  const double bias_correction1 = 1.0 - std::pow(kAdamBeta1, static_cast<double>(steps_));
+  const double bias_correction2 = 1.0 - std::pow(kAdamBeta2, static_cast<double>(steps_));
+  const AdamCoefficients c{static_cast<float>(kAdamBeta1),
+                           static_cast<float>(kAdamBeta2),
+                           static_cast<float>(1.0 - kAdamBeta1),
+                           static_cast<float>(1.0 - kAdamBeta2),
+                           static_cast<float>(kAdamEpsilon),
                            static_cast<float>(std::sqrt(bias_correction2)),
                            static_cast<float>(-learning_rate_ / bias_correction1)};
   adam_pass(c, parameters_.gradients().data_ptr<float>(), exp_avg_.data_ptr<float>(),

@@ -24,7 +24,6 @@ class FlatAdam {
   void load(torch::serialize::InputArchive& archive);
 
  private:
-  static constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kEpsilon = 1e-8;
   void run_step(float* target, double tau);
 
   FlatParameters parameters_;
