@@ -31,9 +31,7 @@ size_t edit_distance(const std::string& a, const std::string& b) {
 }
 
 std::string join(const std::vector<std::string>& items) {
-  std::string out;
-  for (const auto& item : items) out += (out.empty() ? "" : ", ") + item;
-  return out;
+  return fmt::format("{}", fmt::join(items, ", "));
 }
 
 }  // namespace
@@ -63,6 +61,12 @@ std::string nearest_name(const std::string& name, const std::vector<std::string>
     if (d < best_distance) best_distance = d, best = c;
   }
   return best;
+}
+
+std::string expected_one_of(const std::string& value, const std::vector<std::string>& allowed) {
+  const std::string near = nearest_name(value, allowed);
+  return (near.empty() ? "" : "did you mean \"" + near + "\"? ") + "expected one of " +
+         join(allowed);
 }
 
 std::string expand_environment(const std::string& text, const std::string& where) {
@@ -181,8 +185,7 @@ std::string ConfigReader::string(const std::string& key, std::optional<std::stri
   if (!value->is_string()) fail(key, "expected " + expected);
   const std::string v = value->get<std::string>();
   if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
-    const std::string near = nearest_name(v, allowed);
-    fail(key, (near.empty() ? "" : "did you mean \"" + near + "\"? ") + "expected " + expected);
+    fail(key, expected_one_of(v, allowed));
   }
   return v;
 }

@@ -99,6 +99,9 @@ std::string expand_environment(const std::string& text, const std::string& where
 
 // Closest candidate by edit distance, or "" when none is reasonably close.
 std::string nearest_name(const std::string& name, const std::vector<std::string>& candidates);
+// What a message about `value`, not one of `allowed`, says: "did you mean \"<nearest>\"? " when
+// one is close, then "expected one of a, b, c".
+std::string expected_one_of(const std::string& value, const std::vector<std::string>& allowed);
 
 // Loaded top-level config: the JSON document with overrides applied, and its origin.
 struct ConfigDocument {

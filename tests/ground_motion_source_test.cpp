@@ -129,8 +129,8 @@ TEST_CASE("built-in records need no files") {
   CHECK(rms(*train, 0.0, 4.0) < rms(*test, 0.0, 4.0));  // the test record starts earlier
 
   CHECK_THAT(error_of({{"path", "builtin:paper_like_tset"}}),
-             Contains("did you mean \"builtin:paper_like_test\"? unknown built-in record; expected "
-                      "one of builtin:paper_like_test, builtin:paper_like_train"));
+             Contains("unknown built-in record; did you mean \"builtin:paper_like_test\"? "
+                      "expected one of builtin:paper_like_test, builtin:paper_like_train"));
   CHECK_THAT(error_of({{"path", "builtin:paper_like_test"}, {"dt", 0.01}}),
              Contains("a built-in record has its own sample period"));
 }

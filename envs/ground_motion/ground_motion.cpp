@@ -127,11 +127,7 @@ std::shared_ptr<const GroundMotionRecord> read_builtin(ConfigReader& block,
   if (!record) {
     std::vector<std::string> known;
     for (const auto& n : builtin_record_names()) known.push_back("builtin:" + n);
-    const std::string near = nearest_name(path, known);
-    std::string accepted;
-    for (const auto& k : known) accepted += (accepted.empty() ? "" : ", ") + k;
-    block.fail("path", (near.empty() ? "" : "did you mean \"" + near + "\"? ") +
-                           "unknown built-in record; expected one of " + accepted);
+    block.fail("path", "unknown built-in record; " + expected_one_of(path, known));
   }
   if (block.has("dt")) block.fail("dt", "a built-in record has its own sample period");
   block.accept("dt");

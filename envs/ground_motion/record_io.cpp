@@ -55,8 +55,9 @@ double at2_unit_scale(const std::string& path, const std::string& header) {
       {"G", kStandardGravity}, {"CM/S/S", 0.01}, {"CM/S^2", 0.01}, {"CM/SEC/SEC", 0.01},
       {"GAL", 0.01},           {"M/S/S", 1.0},   {"M/S^2", 1.0},   {"M/SEC/SEC", 1.0},
       {"MM/S/S", 0.001},       {"MM/S^2", 0.001}};
-  std::string accepted;
-  for (const auto& unit : units) accepted += (accepted.empty() ? "" : ", ") + unit.first;
+  std::vector<std::string> names;
+  for (const auto& unit : units) names.push_back(unit.first);
+  const std::string accepted = fmt::format("{}", fmt::join(names, ", "));
   const std::string text = upper(header);
   if (text.find("VELOCITY") != std::string::npos ||
       text.find("DISPLACEMENT") != std::string::npos) {
