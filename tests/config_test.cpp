@@ -8,6 +8,7 @@
 #include "test_support.h"
 
 using namespace guidedrl;
+using guidedrl::testing::input_error_of;
 
 namespace {
 
@@ -16,15 +17,6 @@ ConfigDocument document(const std::string& text) {
   doc.root = Json::parse(text);
   doc.origin = std::make_shared<ConfigOrigin>(ConfigOrigin{"test.json", "/configs"});
   return doc;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace
@@ -41,16 +33,16 @@ TEST_CASE("config reader fills defaults and echoes them into the document") {
 TEST_CASE("config errors name the file, the path, the value and what is accepted") {
   auto doc = document(R"({"env": {"mass": -1, "dampng": 0.4, "steps": 2.5, "kind": "x"}})");
   auto env = doc.reader("env");
-  const std::string range = error_of([&] { env.number("mass", 1.0, Range::positive()); });
+  const std::string range = input_error_of([&] { env.number("mass", 1.0, Range::positive()); });
   CHECK(range == "test.json: env.mass = -1: expected a number > 0");
-  const std::string integer = error_of([&] { env.integer("steps", 10, Range::at_least(1)); });
+  const std::string integer = input_error_of([&] { env.integer("steps", 10, Range::at_least(1)); });
   CHECK(integer.find("env.steps = 2.5: expected an integer") != std::string::npos);
-  const std::string choice = error_of([&] { env.string("kind", "a", {"linear", "hold"}); });
+  const std::string choice = input_error_of([&] { env.string("kind", "a", {"linear", "hold"}); });
   CHECK(choice.find("expected one of linear, hold") != std::string::npos);
   env.accept("mass");
   env.accept("kind");
   env.number("damping", 0.0);
-  const std::string unknown = error_of([&] { env.done(); });
+  const std::string unknown = input_error_of([&] { env.done(); });
   CHECK(unknown.find("env.dampng: unknown key; did you mean \"env.damping\"?") !=
         std::string::npos);
 }
@@ -74,14 +66,14 @@ TEST_CASE("a bad value set by --set is reported against the flag, others against
   apply_overrides(doc, {"env.stifness=100", "agent={\"batch_size\": -3}"});
   CHECK(doc.root["env"]["stifness"] == 100);
   ConfigReader env = doc.reader("env");
-  CHECK(error_of([&] { env.number("mass", std::nullopt, Range::at_least(2.0)); }) ==
+  CHECK(input_error_of([&] { env.number("mass", std::nullopt, Range::at_least(2.0)); }) ==
         "test.json: env.mass = 1.0: expected a number >= 2");
   env.number("dt", 0.01);
-  CHECK(error_of([&] {
+  CHECK(input_error_of([&] {
           env.done();
         }).rfind("--set env.stifness=100: env.stifness: unknown key", 0) == 0);
   ConfigReader agent = doc.reader("agent");  // set as a whole object: its keys name the flag too
-  CHECK(error_of([&] {
+  CHECK(input_error_of([&] {
           agent.integer("batch_size", 256, Range::at_least(1));
         }).rfind("--set agent={\"batch_size\": -3}: agent.batch_size = -3: expected", 0) == 0);
 }
@@ -95,7 +87,7 @@ TEST_CASE("paths are relative to the config file and expand environment variable
   CHECK(top.path_value("a") == "/configs/rec.csv");
   CHECK(top.path_value("b") == "/data/r.csv");
   CHECK(top.path_value("d") == "builtin:x");
-  const std::string unset = error_of([&] { top.path_value("c"); });
+  const std::string unset = input_error_of([&] { top.path_value("c"); });
   CHECK(unset.find("GUIDEDRL_TEST_UNSET") != std::string::npos);
 }
 
@@ -110,11 +102,12 @@ TEST_CASE("extends merges the extending config over its base, relative to the ex
   CHECK(doc.root == Json::parse(R"({"a": {"x": 1, "y": 5}, "list": [7]})"));
 
   std::ofstream(dir + "/missing.json") << R"({"extends": "nowhere.json"})";
-  const std::string missing = error_of([&] { load_config(dir + "/missing.json"); });
+  const std::string missing = input_error_of([&] { load_config(dir + "/missing.json"); });
   CHECK(missing.find(dir + "/missing.json: extends = \"nowhere.json\"") != std::string::npos);
   CHECK(missing.find("cannot open " + dir + "/nowhere.json") != std::string::npos);
 
   std::ofstream(dir + "/loop.json") << R"({"extends": "loop.json"})";
-  CHECK(error_of([&] { load_config(dir + "/loop.json"); }).find("a cycle?") != std::string::npos);
+  CHECK(input_error_of([&] { load_config(dir + "/loop.json"); }).find("a cycle?") !=
+        std::string::npos);
   std::filesystem::remove_all(dir);
 }

@@ -1,7 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "core/error.h"
 #include "envs/ground_motion/builtin_records.h"
 #include "envs/ground_motion/ground_motion.h"
 #include "envs/ground_motion/kanai_tajimi.h"
@@ -9,6 +8,7 @@
 
 using namespace guidedrl;
 using Catch::Matchers::Contains;
+using guidedrl::testing::input_error_of;
 using guidedrl::testing::TempDir;
 using guidedrl::testing::write_text;
 
@@ -27,12 +27,7 @@ std::unique_ptr<GroundMotionSource> source_of(Json block, const std::string& dir
 }
 
 std::string error_of(Json block, const std::string& directory = "") {
-  try {
-    source_of(std::move(block), directory);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return input_error_of([&] { source_of(std::move(block), directory); });
 }
 
 // 0.1 s of a ramp at 0.02 s: 0, 1, ..., 5.

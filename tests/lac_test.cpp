@@ -5,7 +5,6 @@
 
 #include "agent_test_support.h"
 #include "algorithms/lac/lac_agent.h"
-#include "core/error.h"
 
 using namespace guidedrl;
 using namespace guidedrl::testing;
@@ -18,12 +17,7 @@ std::unique_ptr<LacAgent> small_lac(const std::string& patch = "{}", AgentSpec s
 }
 
 std::string error_of(const std::string& block) {
-  try {
-    make_agent_from_json(block, kSpec);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return input_error_of([&] { make_agent_from_json(block, kSpec); });
 }
 
 }  // namespace

@@ -2,7 +2,6 @@
 
 #include <catch2/catch.hpp>
 
-#include "core/error.h"
 #include "policies/riccati.h"
 #include "test_support.h"
 
@@ -33,12 +32,7 @@ BuiltPrior build(const Json& block, PriorContext context = {}) {
 }
 
 std::string error_of(const Json& block) {
-  try {
-    build(block);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(accepted)";
+  return input_error_of([&] { build(block); });
 }
 
 Json with(Json block, const std::string& key, const Json& value) {

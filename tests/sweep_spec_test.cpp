@@ -4,7 +4,6 @@
 
 #include <catch2/catch.hpp>
 
-#include "core/error.h"
 #include "test_support.h"
 
 using namespace guidedrl;
@@ -20,12 +19,7 @@ SweepSpec spec_of(const Json& config, const std::vector<std::string>& cli = {}) 
 }
 
 std::string error_of(const Json& config, const std::vector<std::string>& cli = {}) {
-  try {
-    spec_of(config, cli);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return input_error_of([&] { spec_of(config, cli); });
 }
 
 }  // namespace

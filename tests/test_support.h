@@ -1,7 +1,7 @@
 #pragma once
 
-// Helpers shared by the tests: temporary directories, the ../shared reference data, and running
-// the guidedrl binary as a user would.
+// Helpers shared by the tests: temporary directories, the ../shared reference data, InputError
+// messages, and running the guidedrl binary as a user would.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "core/config.h"
+#include "core/error.h"
 
 namespace guidedrl::testing {
 
@@ -53,6 +55,16 @@ inline std::string read_text(const std::string& path) {
 }
 
 inline Json read_json(const std::string& path) { return Json::parse(read_text(path)); }
+
+// The message of the InputError that `f` throws, or "(accepted)" when it throws none.
+inline std::string input_error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
 
 // The values of one column of a CSV file with a header line (NaN for an empty cell).
 inline std::vector<double> csv_column(const std::string& path, const std::string& name) {
