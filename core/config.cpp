@@ -45,12 +45,12 @@ bool Range::contains(double v) const {
 
 std::string Range::describe() const {
   if (min && max) {
-    return fmt::format("a number in {}{}, {}{}", min_open ? "(" : "[", format_number(*min),
+    return fmt::format("in {}{}, {}{}", min_open ? "(" : "[", format_number(*min),
                        format_number(*max), max_open ? ")" : "]");
   }
-  if (min) return fmt::format("a number {} {}", min_open ? ">" : ">=", format_number(*min));
-  if (max) return fmt::format("a number {} {}", max_open ? "<" : "<=", format_number(*max));
-  return "a finite number";
+  if (min) return fmt::format("{} {}", min_open ? ">" : ">=", format_number(*min));
+  if (max) return fmt::format("{} {}", max_open ? "<" : "<=", format_number(*max));
+  return "";
 }
 
 std::string nearest_name(const std::string& name, const std::vector<std::string>& candidates) {
@@ -129,14 +129,16 @@ void ConfigReader::fail(const std::string& key, const std::string& message) cons
 double ConfigReader::number(const std::string& key, std::optional<double> fallback, Range range) {
   read_.insert(key);
   const Json* value = find(key);
+  const std::string expected =
+      range.min || range.max ? "a number " + range.describe() : "a finite number";
   if (value == nullptr) {
-    if (!fallback) fail(key, "missing; expected " + range.describe());
+    if (!fallback) fail(key, "missing; expected " + expected);
     (*object_)[key] = *fallback;
     return *fallback;
   }
-  if (!value->is_number()) fail(key, "expected " + range.describe());
+  if (!value->is_number()) fail(key, "expected " + expected);
   const double v = value->get<double>();
-  if (!range.contains(v)) fail(key, "expected " + range.describe());
+  if (!range.contains(v)) fail(key, "expected " + expected);
   return v;
 }
 
@@ -145,7 +147,7 @@ long long ConfigReader::integer(const std::string& key, std::optional<long long>
   read_.insert(key);
   const Json* value = find(key);
   const std::string expected =
-      "an integer" + (range.min || range.max ? " (" + range.describe().substr(9) + ")" : "");
+      "an integer" + (range.min || range.max ? " (" + range.describe() + ")" : "");
   if (value == nullptr) {
     if (!fallback) fail(key, "missing; expected " + expected);
     (*object_)[key] = *fallback;
@@ -197,7 +199,7 @@ std::vector<double> ConfigReader::numbers(const std::string& key,
   const Json* value = find(key);
   const std::string expected =
       (size ? fmt::format("a list of {} numbers", *size) : std::string("a list of numbers")) +
-      (range.min || range.max ? ", each " + range.describe().substr(9) : "");
+      (range.min || range.max ? ", each " + range.describe() : "");
   if (value == nullptr) {
     if (!fallback) fail(key, "missing; expected " + expected);
     (*object_)[key] = *fallback;

@@ -35,7 +35,7 @@ struct Range {
   static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
 
   bool contains(double v) const;
-  std::string describe() const;  // e.g. "> 0", "in [0, 1]"
+  std::string describe() const;  // the bounds, e.g. "> 0", "in [0, 1]"; "" when unbounded
 };
 
 // Typed, path-aware access to one JSON object of a config. Defaults that are used are written

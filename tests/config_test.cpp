@@ -47,6 +47,19 @@ TEST_CASE("config errors name the file, the path, the value and what is accepted
         std::string::npos);
 }
 
+TEST_CASE("number messages state the range in each reader's wording") {
+  auto doc = document(R"({"env": {"x": "a", "p": 2, "n": 0, "w": [1]}})");
+  auto env = doc.reader("env");
+  CHECK(input_error_of([&] { env.number("x"); }) ==
+        "test.json: env.x = \"a\": expected a finite number");
+  CHECK(input_error_of([&] { env.number("p", 0.5, Range::closed(0, 1)); }) ==
+        "test.json: env.p = 2: expected a number in [0, 1]");
+  CHECK(input_error_of([&] { env.integer("n", 1, Range::at_least(1)); }) ==
+        "test.json: env.n = 0: expected an integer (>= 1)");
+  CHECK(input_error_of([&] { env.numbers("w", std::nullopt, 2, Range::positive()); }) ==
+        "test.json: env.w = [1]: expected a list of 2 numbers, each > 0");
+}
+
 TEST_CASE("overrides set nested values as JSON, bare words as strings") {
   Json root = Json::parse(R"({"agent": {"type": "lac", "widths": [1, 2]}})");
   apply_override(root, "agent.type=sac");

@@ -26,7 +26,7 @@ class GroundAccelerationTrack {
     return p.value;
   }
 
-  // Calls piece(t_start, t_end, ag_start, slope) for each sub-interval of [t0, t1] on which ag is
+  // Calls visit(t_start, t_end, ag_start, slope) for each sub-interval of [t0, t1] on which ag is
   // linear (ag(t) = ag_start + slope * (t - t_start)).
   template <class F>
   void for_each_piece(double t0, double t1, F&& visit) const {

@@ -11,8 +11,10 @@
 namespace guidedrl {
 
 // A Kanai-Tajimi ground motion, optionally high-passed by a Clough-Penzien filter:
-//   xf'' + 2 zeta_g omega_g xf' + omega_g^2 xf = -w(t),  a_KT = -(2 zeta_g omega_g xf' + omega_g^2
-//   xf) y'' + 2 zeta_f omega_f y' + omega_f^2 y = a_KT,      ag = y''  (only with omega_f)
+//   xf'' + 2 zeta_g omega_g xf' + omega_g^2 xf = -w(t)
+//   a_KT = -(2 zeta_g omega_g xf' + omega_g^2 xf)   (ag = a_KT without omega_f)
+//   y'' + 2 zeta_f omega_f y' + omega_f^2 y = a_KT  (only with omega_f)
+//   ag = y''                                        (only with omega_f)
 // driven by white noise of two-sided intensity s0 (E[w(t) w(t + tau)] = 2 pi s0 delta(tau)), then
 // modulated by an envelope and, with `pga`, scaled to that peak.
 struct KanaiTajimiOptions {
