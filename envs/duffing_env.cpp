@@ -92,9 +92,11 @@ const std::vector<float>& DuffingEnv::reset(std::optional<uint64_t> seed) {
   return step_.observation;
 }
 
-void DuffingEnv::integrate(double u, double t0, double t1) {
+bool DuffingEnv::integrate(double u, double t0, double t1) {
   const DuffingParameters plant = options_.plant;  // a local copy cannot alias state_
+  bool reached = true;
   track_.for_each_piece(t0, t1, [&](double ta, double tb, double ag0, double slope) {
+    if (!reached) return;
     const auto rhs = [&](double t, const OdeState<2>& y, OdeState<2>& dy) {
       plant.derivative(y, u, ag0 + slope * (t - ta), dy);
     };
@@ -103,16 +105,17 @@ void DuffingEnv::integrate(double u, double t0, double t1) {
           std::max(1, static_cast<int>(std::lround(options_.substeps * (tb - ta) / options_.dt)));
       rk4_integrate<2>(rhs, ta, tb, substeps, state_);
     } else {
-      dopri_.integrate(rhs, ta, tb, state_);
+      reached = dopri_.integrate(rhs, ta, tb, state_);
     }
   });
+  return reached;
 }
 
 const Step& DuffingEnv::step(const float* action) {
   const double t0 = step_index_ * options_.dt;
   const double t1 = (step_index_ + 1) * options_.dt;
   const ControlSplit control = controller_.compose(static_cast<double>(action[0]), prior_now_);
-  integrate(control.total, t0, t1);
+  const bool reached = integrate(control.total, t0, t1);
   ++step_index_;
 
   const double x = state_[0], v = state_[1];
@@ -131,7 +134,15 @@ const Step& DuffingEnv::step(const float* action) {
   step_.reward = -cost;
   step_.truncated = step_index_ >= options_.steps;
   step_.terminated = false;
-  if (!std::isfinite(x) || !std::isfinite(v) || std::abs(x) > options_.divergence_bound) {
+  if (!reached) {
+    // The state is where the integrator stalled, short of t1: end the episode as diverged.
+    const DormandPrinceOptions& dopri = options_.dopri;
+    step_.terminated = true;
+    step_.info.termination_reason = fmt::format(
+        "integrator: dopri5 did not reach t = {} s (step {}) within max_steps = {} at "
+        "env.integrator.rtol = {}, atol = {}",
+        t1, step_index_, dopri.max_steps, dopri.rtol, dopri.atol);
+  } else if (!std::isfinite(x) || !std::isfinite(v) || std::abs(x) > options_.divergence_bound) {
     step_.terminated = true;
     step_.info.termination_reason = fmt::format(
         "divergence: |x| = {:.6g} m exceeds env.divergence_bound = {} at t = {} s "

@@ -49,7 +49,8 @@ class DuffingEnv : public Env {
   const Prior* prior() const override { return controller_.prior(); }
 
  private:
-  void integrate(double u, double t0, double t1);
+  // False when the Dormand-Prince integrator stalled short of t1.
+  bool integrate(double u, double t0, double t1);
   void observe(double abs_acc, double ground_acc, double rl, double prior_next);
 
   DuffingEnvOptions options_;

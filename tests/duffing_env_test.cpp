@@ -3,9 +3,10 @@
 
 #include "experiments/env_setup.h"
 #include "test_support.h"
+#include "tiny_run_config.h"
 
 using namespace guidedrl;
-using guidedrl::testing::TempDir;
+using namespace guidedrl::testing;
 
 namespace {
 
@@ -18,7 +19,7 @@ std::string write_record(const TempDir& dir, int samples, double dt) {
     csv += std::to_string(i * dt) + "," + std::to_string(3.0 * std::sin(7.0 * i * dt)) + "\n";
   }
   const std::string path = dir.file("record.csv");
-  guidedrl::testing::write_text(path, csv);
+  write_text(path, csv);
   return path;
 }
 
@@ -135,4 +136,33 @@ TEST_CASE("RK4 and Dormand-Prince agree, and hold differs from linear interpolat
   dopri["integrator"] = {{"type", "dopri5"}, {"rtol", 1e-10}, {"atol", 1e-12}};
   CHECK(final_x(rk4) == Approx(final_x(dopri)).epsilon(1e-6));
   CHECK(std::abs(final_x(rk4) - final_x(env_json(record, "hold"))) > 1e-5);
+}
+
+TEST_CASE("a Dormand-Prince step that cannot meet its tolerance ends the episode as diverged") {
+  TempDir dir;
+  Json env = env_json(write_record(dir, 60, 0.02));
+  env["integrator"] = {{"type", "dopri5"}, {"rtol", 1e-300}, {"atol", 1e-300}};
+  ControlledEnv stalled = build_controlled_env(env, {{"type", "zero"}}, kOrigin);
+  stalled.env->reset(0);
+  const float push = 1.0f;
+  const Step& step = stalled.env->step(&push);
+  CHECK(step.terminated);
+  CHECK(step.info.termination_reason ==
+        "integrator: dopri5 did not reach t = 0.02 s (step 1) within max_steps = 100000 at "
+        "env.integrator.rtol = 1e-300, atol = 1e-300");
+}
+
+TEST_CASE("a stalled integrator ends a training run with status diverged, saying where") {
+  TempDir dir;
+  Json config = tiny_config(2);
+  config["env"]["integrator"] = {{"type", "dopri5"}, {"rtol", 1e-300}, {"atol", 1e-300}};
+  write_text(dir.file("config.json"), config.dump());
+  const CommandResult r =
+      run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
+  CHECK(r.status == 3);
+  const Json summary = read_json(dir.file("run/summary.json"));
+  CHECK(summary["status"] == "diverged");
+  CHECK_THAT(summary["reason"].get<std::string>(),
+             Catch::StartsWith("episode 1, step ") &&
+                 Catch::Contains(": integrator: dopri5 did not reach t = "));
 }
