@@ -31,11 +31,18 @@ def read_json(path):
         return json.load(f)
 
 
+def run_config(run_dir):
+    """A run's config.json, or None when it has none or it does not parse."""
+    try:
+        return read_json(os.path.join(run_dir, "config.json"))
+    except (OSError, ValueError):
+        return None
+
+
 def run_label(run_dir):
     """A short label for a run: its prior and agent."""
-    try:
-        config = read_json(os.path.join(run_dir, "config.json"))
-    except (OSError, ValueError):
+    config = run_config(run_dir)
+    if config is None:
         return os.path.basename(os.path.normpath(run_dir))
     prior = config.get("prior", {})
     agent = config.get("agent", {}).get("type", "")

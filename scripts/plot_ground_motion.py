@@ -113,6 +113,8 @@ def main():
     parser.add_argument("--segment", type=int, default=0,
                         help="Welch segment in samples (default: largest power of 2 <= 256)")
     args = parser.parse_args()
+    if args.out_dir:
+        os.makedirs(args.out_dir, exist_ok=True)
     for item in args.inputs:
         if os.path.isdir(item):
             if not os.path.isfile(os.path.join(item, "summary.json")):

@@ -5,32 +5,21 @@ run against the uncontrolled response on the same record.
 usage: /usr/bin/python3 scripts/plot_simulation.py DIR [DIR ...] [--out FILE.png]
 """
 import argparse
-import csv
-import json
 import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import plt, read_csv, run_config
 
 PANELS = [("x", "displacement [m]"), ("v", "velocity [m/s]"),
           ("abs_acc", "absolute acceleration [m/s²]"), ("force", "control force [N]")]
 
 
-def read_series(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    return {key: [float(r[key]) for r in rows] for key in rows[0]} if rows else {}
-
-
 def label_of(run_dir):
-    try:
-        with open(os.path.join(run_dir, "config.json")) as f:
-            prior = json.load(f).get("prior", {})
-    except (OSError, ValueError):
+    """The prior a simulate run applied (its agent block, if any, was not used)."""
+    config = run_config(run_dir)
+    if config is None:
         return os.path.basename(os.path.normpath(run_dir))
+    prior = config.get("prior", {})
     if prior.get("type", "zero") == "zero":
         return "uncontrolled"
     return f"{prior['type']} prior, α = {prior.get('alpha', 1)}"
@@ -45,13 +34,13 @@ def main():
         if not os.path.isfile(os.path.join(run, "timeseries.csv")):
             sys.exit(f"plot_simulation.py: {run}: no timeseries.csv (not a simulate output)")
 
-    baseline = read_series(os.path.join(args.runs[0], "timeseries_uncontrolled.csv"))
+    baseline = read_csv(os.path.join(args.runs[0], "timeseries_uncontrolled.csv"))
     fig, axes = plt.subplots(len(PANELS), 1, figsize=(10, 9), sharex=True)
     for ax, (key, title) in zip(axes, PANELS):
         if key != "force":
             ax.plot(baseline["time"], baseline[key], color="0.6", lw=0.8, label="uncontrolled")
         for run in args.runs:
-            series = read_series(os.path.join(run, "timeseries.csv"))
+            series = read_csv(os.path.join(run, "timeseries.csv"))
             if label_of(run) != "uncontrolled":
                 ax.plot(series["time"], series[key], lw=0.9, label=label_of(run))
         ax.set_ylabel(title)
