@@ -33,10 +33,9 @@ struct Range {
   static Range non_negative() { return {0.0, std::nullopt, false, false}; }
   static Range at_least(double v) { return {v, std::nullopt, false, false}; }
   static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
-  static Range unit_open() { return {0.0, 1.0, true, false}; }  // (0, 1]
 
   bool contains(double v) const;
-  std::string describe() const;  // e.g. "> 0", "in [0, 1]"
+  std::string describe() const;  // the bounds, e.g. "> 0", "in [0, 1]"; "" when unbounded
 };
 
 // Typed, path-aware access to one JSON object of a config. Defaults that are used are written
@@ -100,6 +99,9 @@ std::string expand_environment(const std::string& text, const std::string& where
 
 // Closest candidate by edit distance, or "" when none is reasonably close.
 std::string nearest_name(const std::string& name, const std::vector<std::string>& candidates);
+// What a message about `value`, not one of `allowed`, says: "did you mean \"<nearest>\"? " when
+// one is close, then "expected one of a, b, c".
+std::string expected_one_of(const std::string& value, const std::vector<std::string>& allowed);
 
 // Loaded top-level config: the JSON document with overrides applied, and its origin.
 struct ConfigDocument {

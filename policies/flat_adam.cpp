@@ -1,8 +1,9 @@
 #include "policies/flat_adam.h"
 
-#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+
+#include "policies/adam_constants.h"
 
 namespace guidedrl {
 
@@ -11,11 +12,6 @@ FlatAdam::FlatAdam(torch::nn::Module& module, double learning_rate)
       exp_avg_(torch::zeros({parameters_.size()})),
       exp_avg_sq_(torch::zeros({parameters_.size()})),
       learning_rate_(learning_rate) {}
-
-void FlatAdam::zero_grad() {
-  parameters_.bind();
-  std::fill_n(parameters_.gradients().data_ptr<float>(), parameters_.size(), 0.0f);
-}
 
 namespace {
 
@@ -73,13 +69,13 @@ void FlatAdam::step_and_average(FlatParameters& target, double tau) {
 void FlatAdam::run_step(float* target, double tau) {
   parameters_.bind();
   ++steps_;
-  const double bias_correction1 = 1.0 - std::pow(kBeta1, static_cast<double>(steps_));
-  const double bias_correction2 = 1.0 - std::pow(kBeta2, static_cast<double>(steps_));
-  const AdamCoefficients c{static_cast<float>(kBeta1),
-                           static_cast<float>(kBeta2),
-                           static_cast<float>(1.0 - kBeta1),
-                           static_cast<float>(1.0 - kBeta2),
-                           static_cast<float>(kEpsilon),
+  const double bias_correction1 = 1.0 - std::pow(kAdamBeta1, static_cast<double>(steps_));
+  const double bias_correction2 = 1.0 - std::pow(kAdamBeta2, static_cast<double>(steps_));
+  const AdamCoefficients c{static_cast<float>(kAdamBeta1),
+                           static_cast<float>(kAdamBeta2),
+                           static_cast<float>(1.0 - kAdamBeta1),
+                           static_cast<float>(1.0 - kAdamBeta2),
+                           static_cast<float>(kAdamEpsilon),
                            static_cast<float>(std::sqrt(bias_correction2)),
                            static_cast<float>(-learning_rate_ / bias_correction1)};
   adam_pass(c, parameters_.gradients().data_ptr<float>(), exp_avg_.data_ptr<float>(),

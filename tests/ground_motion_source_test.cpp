@@ -1,7 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "core/error.h"
 #include "envs/ground_motion/builtin_records.h"
 #include "envs/ground_motion/ground_motion.h"
 #include "envs/ground_motion/kanai_tajimi.h"
@@ -9,6 +8,7 @@
 
 using namespace guidedrl;
 using Catch::Matchers::Contains;
+using guidedrl::testing::input_error_of;
 using guidedrl::testing::TempDir;
 using guidedrl::testing::write_text;
 
@@ -27,12 +27,7 @@ std::unique_ptr<GroundMotionSource> source_of(Json block, const std::string& dir
 }
 
 std::string error_of(Json block, const std::string& directory = "") {
-  try {
-    source_of(std::move(block), directory);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return input_error_of([&] { source_of(std::move(block), directory); });
 }
 
 // 0.1 s of a ramp at 0.02 s: 0, 1, ..., 5.
@@ -129,8 +124,8 @@ TEST_CASE("built-in records need no files") {
   CHECK(rms(*train, 0.0, 4.0) < rms(*test, 0.0, 4.0));  // the test record starts earlier
 
   CHECK_THAT(error_of({{"path", "builtin:paper_like_tset"}}),
-             Contains("did you mean \"builtin:paper_like_test\"? unknown built-in record; expected "
-                      "one of builtin:paper_like_test, builtin:paper_like_train"));
+             Contains("unknown built-in record; did you mean \"builtin:paper_like_test\"? "
+                      "expected one of builtin:paper_like_test, builtin:paper_like_train"));
   CHECK_THAT(error_of({{"path", "builtin:paper_like_test"}, {"dt", 0.01}}),
              Contains("a built-in record has its own sample period"));
 }
