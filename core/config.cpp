@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "core/error.h"
@@ -159,6 +160,12 @@ long long ConfigReader::integer(const std::string& key, std::optional<long long>
   if (!integral) fail(key, "expected " + expected);
   const double v = value->get<double>();
   if (!range.contains(v)) fail(key, "expected " + expected);
+  // Without a larger bound of its own, a key is a count read into int: beyond that it would wrap
+  // around silently.
+  constexpr double kLargest = std::numeric_limits<int>::max();
+  if (!range.max && std::abs(v) > kLargest) {
+    fail(key, fmt::format("expected {}, at most {}", expected, kLargest));
+  }
   return static_cast<long long>(v);
 }
 

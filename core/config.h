@@ -33,6 +33,8 @@ struct Range {
   static Range non_negative() { return {0.0, std::nullopt, false, false}; }
   static Range at_least(double v) { return {v, std::nullopt, false, false}; }
   static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+  // A seed: any integer a double holds exactly (seeds drawn by the program are echoed back).
+  static Range seed() { return {0.0, 9007199254740992.0, false, false}; }
 
   bool contains(double v) const;
   std::string describe() const;  // the bounds, e.g. "> 0", "in [0, 1]"; "" when unbounded

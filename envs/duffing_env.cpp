@@ -27,8 +27,9 @@ DuffingEnvOptions DuffingEnvOptions::from_config(ConfigReader& block) {
   o.plant.stiffness = block.number("stiffness", o.plant.stiffness);
   o.plant.cubic_stiffness = block.number("cubic_stiffness", o.plant.cubic_stiffness);
   o.dt = block.number("dt", o.dt, Range::positive());
-  o.steps = static_cast<int>(block.integer("steps", o.steps, Range::at_least(1)));
-  o.history = static_cast<int>(block.integer("history", o.history, Range::at_least(1)));
+  // Bounds a run's buffers can hold: 1e7 steps is 2 days of a record at 50 Hz.
+  o.steps = static_cast<int>(block.integer("steps", o.steps, Range::closed(1, 1e7)));
+  o.history = static_cast<int>(block.integer("history", o.history, Range::closed(1, 1000)));
   o.cost_weights = block.numbers("cost_weights", o.cost_weights, 3, Range::non_negative());
   if (block.has("force_limit")) {
     o.force_limit = block.number("force_limit", std::nullopt, Range::positive());

@@ -124,3 +124,22 @@ TEST_CASE("extends merges the extending config over its base, relative to the ex
         std::string::npos);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("a section that only a --set created is reported against the flag") {
+  ConfigDocument doc = document(R"({"train": {"episodes": 3}})");
+  apply_overrides(doc, {"trian.episodes=2"});
+  CHECK(input_error_of([&] {
+          ConfigReader top = doc.top();
+          top.accept("train");
+          top.done();
+        }).rfind("--set trian.episodes=2: trian: unknown key", 0) == 0);
+}
+
+TEST_CASE("counts beyond int and seeds beyond 2^53 are refused, not wrapped") {
+  ConfigDocument doc = document(R"({"train": {"episodes": 3000000000, "seed": 1e30}})");
+  ConfigReader train = doc.reader("train");
+  CHECK(input_error_of([&] { train.integer("episodes", 100, Range::at_least(1)); }) ==
+        "test.json: train.episodes = 3000000000: expected an integer (>= 1), at most 2147483647");
+  CHECK(input_error_of([&] { train.integer("seed", 0, Range::seed()); }).find("in [0, ") !=
+        std::string::npos);
+}

@@ -31,7 +31,7 @@ void require_one_line_error(const CommandResult& r, const std::string& expected)
 
 }  // namespace
 
-TEST_CASE("--out replaces only an earlier output of the same command") {
+TEST_CASE("an --out directory is replaced only by the command that wrote it") {
   TempDir dir;
   write_text(dir.file("config.json"), simulate_config().dump());
   const std::string simulate = "simulate " + dir.file("config.json") + " --out ";
@@ -88,7 +88,7 @@ TEST_CASE("command-line mistakes give one line naming the word or flag") {
                          "--threads: abc: expected an integer from 1 to 256");
 }
 
-TEST_CASE("--resume names what changed, and a corrupt run file names the file") {
+TEST_CASE("resume names what changed, and a corrupt run file names the file") {
   TempDir dir;
   write_text(dir.file("config.json"), tiny_config(1).dump());
   const std::string run = "run " + dir.file("config.json") + " --out " + dir.file("run");

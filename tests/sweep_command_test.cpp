@@ -239,7 +239,7 @@ TEST_CASE("bad axes fail before anything is written, naming the point and its va
   check_refused("--partition debug", "--partition: only with --executor slurm");
 }
 
-TEST_CASE("--sweep replaces the config's axis on the same path") {
+TEST_CASE("a --sweep axis replaces the config's axis on the same path") {
   TempDir dir;
   write_text(dir.file("sweep.json"), tiny_sweep().dump());
   const CommandResult r = run_guidedrl("sweep " + dir.file("sweep.json") + " --out " +

@@ -25,7 +25,7 @@ int evaluate_run(const EvalArguments& args, const CommonOptions& common) {
   ConfigDocument doc = load_run_config(args.run);
   apply_overrides(doc, common.overrides);
   ConfigReader top = doc.top();
-  const uint64_t seed = static_cast<uint64_t>(top.integer("seed", 0, Range::non_negative()));
+  const uint64_t seed = static_cast<uint64_t>(top.integer("seed", 0, Range::seed()));
   ControlledEnv controlled = build_controlled_env(top.child("env"), top.child("prior"));
   const AgentSpec spec{controlled.env->observation_dim(), controlled.env->action_dim(),
                        derive_seed(seed, "agent")};

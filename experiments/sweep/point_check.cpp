@@ -15,7 +15,7 @@ void check_sweep_points(const ConfigDocument& base, const SweepSpec& spec) {
     try {
       ConfigDocument doc{point_config(base.root, overrides), base.origin};
       ConfigReader top = doc.top();
-      top.integer("seed", 0, Range::non_negative());
+      top.integer("seed", 0, Range::seed());
       const ControlledEnv controlled = build_controlled_env(top.child("env"), top.child("prior"));
       check_run_sections(doc, *controlled.env);
       accept_run_sections(top);

@@ -84,7 +84,7 @@ SweepAxis random_axis(ConfigReader axes, const std::string& path) {
                "expected {\"<subkey>\": [\"uniform\"|\"loguniform\"|\"normal\", p1, p2]}");
   }
   const long long count = block.integer("count", std::nullopt, Range::at_least(1));
-  const long long seed = block.integer("seed", 0, Range::non_negative());
+  const long long seed = block.integer("seed", 0, Range::seed());
   block.done();
   ConfigReader random = block.child("random");
   SweepAxis axis;
