@@ -160,8 +160,7 @@ long long ConfigReader::integer(const std::string& key, std::optional<long long>
   if (!integral) fail(key, "expected " + expected);
   const double v = value->get<double>();
   if (!range.contains(v)) fail(key, "expected " + expected);
-  // Without a larger bound of its own, a key is a count read into int: beyond that it would wrap
-  // around silently.
+  // A key without an upper bound of its own is read into int: beyond that it would wrap around.
   constexpr double kLargest = std::numeric_limits<int>::max();
   if (!range.max && std::abs(v) > kLargest) {
     fail(key, fmt::format("expected {}, at most {}", expected, kLargest));

@@ -33,8 +33,9 @@ struct Range {
   static Range non_negative() { return {0.0, std::nullopt, false, false}; }
   static Range at_least(double v) { return {v, std::nullopt, false, false}; }
   static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
-  // A seed: any integer a double holds exactly (seeds drawn by the program are echoed back).
-  static Range seed() { return {0.0, 9007199254740992.0, false, false}; }
+  // [0, 2^53]: any integer a double holds exactly, for seeds (the program echoes the seeds it
+  // draws) and 64-bit counts; a key without an upper bound is read into int.
+  static Range exact_non_negative() { return {0.0, 9007199254740992.0, false, false}; }
 
   bool contains(double v) const;
   std::string describe() const;  // the bounds, e.g. "> 0", "in [0, 1]"; "" when unbounded

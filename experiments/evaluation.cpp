@@ -2,14 +2,12 @@
 
 #include <filesystem>
 
+#include "core/env.h"
 #include "core/files.h"
 
 namespace guidedrl {
 
 namespace {
-
-const std::vector<std::string> kColumns = {"time",       "x",     "v",        "abs_acc",
-                                           "ground_acc", "force", "force_rl", "force_prior"};
 
 Json env_for(const EvalRecord& record, const Json& env) {
   Json out = env;
@@ -56,7 +54,7 @@ Json RecordEvaluator::evaluate(Agent& agent, uint64_t seed, const std::string& d
       run_episode(*policy_env_.env, seed, deterministic_policy(agent), &series);
   Json metrics = metrics_of(policy);
   metrics["record"] = policy.episode_info;
-  write_file_atomic(directory + "/timeseries.csv", series.to_csv(kColumns));
+  write_file_atomic(directory + "/timeseries.csv", series.to_csv(required_signals()));
 
   const auto baseline = [&](const std::string& name, ControlledEnv& controlled) {
     const EpisodeResult result = run_episode(*controlled.env, seed, zero_action(), &series);
@@ -64,7 +62,8 @@ Json RecordEvaluator::evaluate(Agent& agent, uint64_t seed, const std::string& d
     if (controlled.prior && !controlled.prior->is_zero()) {
       metrics[name]["prior"] = controlled.prior->describe();
     }
-    write_file_atomic(directory + "/timeseries_" + name + ".csv", series.to_csv(kColumns));
+    write_file_atomic(directory + "/timeseries_" + name + ".csv",
+                      series.to_csv(required_signals()));
   };
   baseline("uncontrolled", uncontrolled_env_);
   if (prior_env_) baseline("prior", *prior_env_);

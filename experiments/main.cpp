@@ -1,5 +1,6 @@
 // guidedrl: the command line. Subcommands register themselves (experiments/cli/*.cpp).
 #include <ATen/Parallel.h>
+#include <fmt/format.h>
 #include <malloc.h>
 
 #include <cstdio>
@@ -34,11 +35,13 @@ std::string parse_message(const CLI::App& app, const CLI::ParseError& e) {
   const auto remaining = level->remaining();
   const bool missing_command = level->get_require_subcommand_min() > 0;
   if (!missing_command || remaining.empty()) return e.what();
-  std::string names;
+  if (remaining.front().rfind("-", 0) == 0) return "\"" + remaining.front() + "\": unknown option";
+  std::vector<std::string> names;
   for (const CLI::App* sub : level->get_subcommands([](const CLI::App*) { return true; })) {
-    names += (names.empty() ? "" : ", ") + sub->get_name();
+    names.push_back(sub->get_name());
   }
-  return "\"" + remaining.front() + "\": no such command; commands: " + names;
+  return fmt::format("\"{}\": no such command; commands: {}", remaining.front(),
+                     fmt::join(names, ", "));
 }
 
 }  // namespace

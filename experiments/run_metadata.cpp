@@ -27,7 +27,11 @@ void accept_run_sections(ConfigReader& top) {
 std::string first_difference(const Json& there, const Json& here) {
   const Json patch = Json::diff(there, here);
   if (patch.empty()) return "no difference";
-  const Json::json_pointer pointer(patch[0]["path"].get<std::string>());
+  Json::json_pointer pointer(patch[0]["path"].get<std::string>());
+  // An item added to or removed from a list ("/-" or an index): show the whole list.
+  const bool in_list = !pointer.empty() && there.contains(pointer.parent_pointer()) &&
+                       there.at(pointer.parent_pointer()).is_array();
+  if (in_list) pointer = pointer.parent_pointer();
   const auto shown = [&](const Json& doc) {
     return doc.contains(pointer) ? doc.at(pointer).dump() : std::string("absent");
   };

@@ -23,14 +23,16 @@ std::string record_name(const Json& ground_motion, size_t index) {
 TrainOptions TrainOptions::from_config(ConfigReader& block) {
   TrainOptions o;
   o.episodes = static_cast<int>(block.integer("episodes", o.episodes, Range::at_least(1)));
-  o.learning_starts = block.integer("learning_starts", o.learning_starts, Range::non_negative());
+  o.learning_starts =
+      block.integer("learning_starts", o.learning_starts, Range::exact_non_negative());
   o.updates_per_step = static_cast<int>(
       block.integer("updates_per_step", o.updates_per_step, Range::non_negative()));
   o.store = block.string("store", o.store, {"step", "episode_end"});
   o.checkpoint_every =
       static_cast<int>(block.integer("checkpoint_every", o.checkpoint_every, Range::at_least(1)));
   if (block.has("inject_nan_at_step")) {
-    o.inject_nan_at_step = block.integer("inject_nan_at_step", std::nullopt, Range::at_least(1));
+    o.inject_nan_at_step =
+        block.integer("inject_nan_at_step", std::nullopt, Range::closed(1, 9007199254740992.0));
   } else {
     block.accept("inject_nan_at_step");
   }

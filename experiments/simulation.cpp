@@ -19,7 +19,7 @@ const std::vector<std::string> kTimeseriesColumns = {"time",    "x",          "v
 SimulationOutcome simulate_config(ConfigDocument doc, const std::string& out,
                                   bool write_timeseries) {
   ConfigReader top = doc.top();
-  const uint64_t seed = static_cast<uint64_t>(top.integer("seed", 0, Range::seed()));
+  const uint64_t seed = static_cast<uint64_t>(top.integer("seed", 0, Range::exact_non_negative()));
   ControlledEnv controlled = build_controlled_env(top.child("env"), top.child("prior"));
   check_run_sections(doc, *controlled.env);
   accept_run_sections(top);

@@ -154,7 +154,7 @@ Trainer::Trainer(ConfigDocument doc, std::string run_directory)
       directory_(std::move(run_directory)),
       state_(std::make_unique<State>()) {
   ConfigReader top = doc_.top();
-  seed_ = static_cast<uint64_t>(top.integer("seed", 0, Range::seed()));
+  seed_ = static_cast<uint64_t>(top.integer("seed", 0, Range::exact_non_negative()));
   env_ = build_controlled_env(top.child("env"), top.child("prior"));
   ConfigReader train = top.child("train");
   train_ = TrainOptions::from_config(train);

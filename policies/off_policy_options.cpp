@@ -23,7 +23,8 @@ OffPolicyOptions OffPolicyOptions::from_config(ConfigReader& block,
       block.boolean("terminal_at_time_limit", defaults.terminal_at_time_limit);
   o.lr_actor = block.number("lr_actor", defaults.lr_actor, Range::non_negative());
   o.lr_critic = block.number("lr_critic", defaults.lr_critic, Range::non_negative());
-  o.lr_decay_steps = block.integer("lr_decay_steps", defaults.lr_decay_steps, Range::at_least(0));
+  o.lr_decay_steps =
+      block.integer("lr_decay_steps", defaults.lr_decay_steps, Range::exact_non_negative());
   o.init = read_initialization(block, "init", defaults.init);
   ConfigReader actor = block.child("actor");
   o.actor = SquashedGaussianOptions::from_config(actor, defaults.actor);

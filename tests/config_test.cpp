@@ -140,6 +140,7 @@ TEST_CASE("counts beyond int and seeds beyond 2^53 are refused, not wrapped") {
   ConfigReader train = doc.reader("train");
   CHECK(input_error_of([&] { train.integer("episodes", 100, Range::at_least(1)); }) ==
         "test.json: train.episodes = 3000000000: expected an integer (>= 1), at most 2147483647");
-  CHECK(input_error_of([&] { train.integer("seed", 0, Range::seed()); }).find("in [0, ") !=
-        std::string::npos);
+  CHECK(input_error_of([&] {
+          train.integer("seed", 0, Range::exact_non_negative());
+        }).find("in [0, ") != std::string::npos);
 }

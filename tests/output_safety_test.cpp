@@ -80,6 +80,7 @@ TEST_CASE("an --out directory is replaced only by the command that wrote it") {
 TEST_CASE("command-line mistakes give one line naming the word or flag") {
   require_one_line_error(run_guidedrl("trian x.json"), "\"trian\": no such command; commands:");
   require_one_line_error(run_guidedrl("bench updte"), "\"updte\": no such command");
+  require_one_line_error(run_guidedrl("--bogus"), "\"--bogus\": unknown option");
   require_one_line_error(run_guidedrl("bench env --seconds nan"),
                          "--seconds: nan: expected a number > 0");
   require_one_line_error(run_guidedrl("ground-motion x.json --out d --count 0"),
@@ -95,6 +96,8 @@ TEST_CASE("resume names what changed, and a corrupt run file names the file") {
   REQUIRE(run_guidedrl(run).status == 0);
 
   require_one_line_error(run_guidedrl(run + " --resume --set seed=5"), "seed = 3 there, 5 here");
+  require_one_line_error(run_guidedrl(run + " --resume --set agent.critic.widths=[16,16,16]"),
+                         "agent.critic.widths = [16,16] there, [16,16,16] here");
 
   fs::remove(dir.file("run/summary.json"));
   write_text(dir.file("run/checkpoints/last/trainer.json"), "{");

@@ -231,7 +231,9 @@ TEST_CASE("bad axes fail before anything is written, naming the point and its va
   };
   check_refused("--sweep prior.alpah=1,2", "sweep point 0 (");
   check_refused("--sweep prior.alpah=1,2", "prior.alpah: unknown key; did you mean");
-  check_refused("--sweep prior.alpha=-1", "prior.alpha = -1: expected a number >= 0");
+  check_refused("--sweep prior.alpha=-1",
+                "--sweep prior.alpha=-1: prior.alpha = -1: expected a number >= 0");
+  check_refused("--sweep prior=1", "overlaps the swept path prior.alpha");
   check_refused("--set 'sweep.zip={\"prior.alpha\": [0.1, 0.2], \"seed\": [5, 6]}'",
                 "\"prior.alpha\" is swept twice");
   check_refused("--set 'sweep.report.group_by=[\"prior.alpah\"]'",

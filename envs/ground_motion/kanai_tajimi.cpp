@@ -108,7 +108,7 @@ KanaiTajimiOptions KanaiTajimiOptions::from_config(ConfigReader& block) {
   if (o.duration < o.dt) block.fail("duration", fmt::format("expected at least dt = {} s", o.dt));
   ConfigReader envelope = block.child("envelope");
   o.envelope = Envelope::from_config(envelope);
-  o.seed = static_cast<uint64_t>(block.integer("seed", 0, Range::seed()));
+  o.seed = static_cast<uint64_t>(block.integer("seed", 0, Range::exact_non_negative()));
   return o;
 }
 

@@ -25,7 +25,7 @@ int evaluate_run(const EvalArguments& args, const CommonOptions& common) {
   ConfigDocument doc = load_run_config(args.run);
   apply_overrides(doc, common.overrides);
   ConfigReader top = doc.top();
-  const uint64_t seed = static_cast<uint64_t>(top.integer("seed", 0, Range::seed()));
+  const uint64_t seed = static_cast<uint64_t>(top.integer("seed", 0, Range::exact_non_negative()));
   ControlledEnv controlled = build_controlled_env(top.child("env"), top.child("prior"));
   const AgentSpec spec{controlled.env->observation_dim(), controlled.env->action_dim(),
                        derive_seed(seed, "agent")};
@@ -74,7 +74,7 @@ GUIDEDRL_REGISTER_COMMAND(
           ->required();
       app.add_option("--out", args->out, "output directory (replaced)")->required();
       app.add_option("--steps", args->steps, "episode length in control steps (default: the run's)")
-          ->check(integer_in(1, 100000000));
+          ->check(integer_in(1, 10000000));
       return [args, &common] { return evaluate_run(*args, common); };
     });
 

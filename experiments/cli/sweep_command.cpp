@@ -67,7 +67,7 @@ int sweep(const SweepOptions& options, const CommonOptions& common) {
       throw InputError(fmt::format("{}: only with --executor slurm", options.slurm_flags));
     }
   }
-  check_sweep_points(doc, spec);
+  check_sweep_points(doc, spec, options.axes);
   const SweepPlan plan = SweepPlan::create(doc, spec, options.out, options.resume);
   size_t finished = 0;
   for (size_t i = 0; i < plan.size(); ++i) finished += plan.finished(i) ? 1 : 0;
@@ -123,10 +123,11 @@ GUIDEDRL_REGISTER_COMMAND(
                          "D-HH:MM:SS)")
               ->check(slurm_time())};
       return [o, slurm_flags, &common] {
+        std::vector<std::string> given;
         for (const CLI::Option* flag : slurm_flags) {
-          if (flag->count() > 0)
-            o->slurm_flags += (o->slurm_flags.empty() ? "" : ", ") + flag->get_name();
+          if (flag->count() > 0) given.push_back(flag->get_name());
         }
+        o->slurm_flags = fmt::format("{}", fmt::join(given, ", "));
         return sweep(*o, common);
       };
     });

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <memory>
+
 #include "core/error.h"
 #include "experiments/env_setup.h"
 #include "experiments/run_metadata.h"
@@ -9,13 +11,19 @@
 
 namespace guidedrl {
 
-void check_sweep_points(const ConfigDocument& base, const SweepSpec& spec) {
+void check_sweep_points(const ConfigDocument& base, const SweepSpec& spec,
+                        const std::vector<std::string>& cli_axes) {
+  auto origin = std::make_shared<ConfigOrigin>(*base.origin);
+  for (const std::string& assignment : cli_axes) {
+    origin->overrides.push_back(
+        {assignment.substr(0, assignment.find('=')), "--sweep " + assignment});
+  }
   for (size_t i = 0; i < spec.size(); ++i) {
     const std::vector<SweepOverride> overrides = spec.point(i);
     try {
-      ConfigDocument doc{point_config(base.root, overrides), base.origin};
+      ConfigDocument doc{point_config(base.root, overrides), origin};
       ConfigReader top = doc.top();
-      top.integer("seed", 0, Range::seed());
+      top.integer("seed", 0, Range::exact_non_negative());
       const ControlledEnv controlled = build_controlled_env(top.child("env"), top.child("prior"));
       check_run_sections(doc, *controlled.env);
       accept_run_sections(top);

@@ -32,7 +32,8 @@ RunOutcome read_outcome(const SweepPlan& plan, size_t index) {
     outcome.exit_status = json.value("exit_status", -1);
     outcome.seconds = json.value("seconds", 0.0);
     outcome.message = json.value("message", "");
-  } catch (const InputError&) {  // not written yet, or half-written by a killed run
+  } catch (const InputError&) {       // not written yet, or half-written by a killed run
+  } catch (const Json::exception&) {  // written by something else
   }
   return outcome;
 }

@@ -14,8 +14,6 @@ namespace guidedrl {
 
 namespace fs = std::filesystem;
 
-namespace {}  // namespace
-
 std::string shell_line(const std::vector<std::string>& argv) {
   std::string line;
   for (const auto& arg : argv) {
@@ -121,13 +119,15 @@ SweepPlan SweepPlan::create(const ConfigDocument& base, const SweepSpec& spec,
     commands += shell_line(plan.command(i)) + '\n';
 
     const std::string run_dir = plan.run_directory(i);
-    if (fs::exists(run_dir + "/config.json")) continue;  // started before: its config stays
-    Json config = point_config(base.root, overrides);
-    config["guidedrl"] = {{"config_directory", meta["config_directory"]},
-                          {"sweep", dir},
-                          {"sweep_point", plan.run_id(i)}};
-    fs::create_directories(run_dir);
-    write_json_atomic(run_dir + "/config.json", config);
+    if (!fs::exists(run_dir + "/config.json")) {  // else started before: its config stays
+      Json config = point_config(base.root, overrides);
+      config["guidedrl"] = {{"config_directory", meta["config_directory"]},
+                            {"sweep", dir},
+                            {"sweep_point", plan.run_id(i)}};
+      fs::create_directories(run_dir);
+      write_json_atomic(run_dir + "/config.json", config);
+    }
+    // Also the points of a sweep started before outputs were marked.
     if (spec.command == "simulate") mark_output_of(run_dir, "simulate");
   }
   write_file_atomic(dir + "/index.csv", index_csv);

@@ -84,7 +84,7 @@ SweepAxis random_axis(ConfigReader axes, const std::string& path) {
                "expected {\"<subkey>\": [\"uniform\"|\"loguniform\"|\"normal\", p1, p2]}");
   }
   const long long count = block.integer("count", std::nullopt, Range::at_least(1));
-  const long long seed = block.integer("seed", 0, Range::seed());
+  const long long seed = block.integer("seed", 0, Range::exact_non_negative());
   block.done();
   ConfigReader random = block.child("random");
   SweepAxis axis;
@@ -190,17 +190,28 @@ SweepAxis cli_axis(const std::string& assignment) {
 }
 
 // A --sweep axis replaces the config's own axis on the same path (the command line overrides the
-// file), except inside a zip group, whose paths vary together.
+// file), except an axis of several paths (a zip group, a random axis), whose paths vary together;
+// a path inside a swept one, or around it, is refused.
 void add_cli_axis(SweepSpec& spec, SweepAxis axis, const std::string& assignment) {
-  const std::string& path = axis.paths.front();
+  const std::string path = axis.paths.front();
+  const auto inside = [](const std::string& a, const std::string& b) {
+    return a.rfind(b + ".", 0) == 0;
+  };
   for (SweepAxis& existing : spec.axes) {
+    for (const std::string& swept : existing.paths) {
+      if (inside(path, swept) || inside(swept, path)) {
+        throw InputError(
+            fmt::format("--sweep {}: {} overlaps the swept path {}", assignment, path, swept));
+      }
+    }
     if (std::find(existing.paths.begin(), existing.paths.end(), path) == existing.paths.end()) {
       continue;
     }
     if (existing.paths.size() > 1) {
-      throw InputError(
-          fmt::format("--sweep {}: {} is swept in a sweep.zip group with {}; change it there",
-                      assignment, path, fmt::join(existing.paths, ", ")));
+      throw InputError(fmt::format(
+          "--sweep {}: {} is swept together with {} by the config's {}; change it there",
+          assignment, path, fmt::join(existing.paths, ", "),
+          existing.random ? "random axis" : "sweep.zip group"));
     }
     existing = std::move(axis);
     return;
