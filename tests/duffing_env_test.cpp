@@ -156,12 +156,7 @@ TEST_CASE("a stalled integrator ends a training run with status diverged, saying
   TempDir dir;
   Json config = tiny_config(2);
   config["env"]["integrator"] = {{"type", "dopri5"}, {"rtol", 1e-300}, {"atol", 1e-300}};
-  write_text(dir.file("config.json"), config.dump());
-  const CommandResult r =
-      run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
-  CHECK(r.status == 3);
-  const Json summary = read_json(dir.file("run/summary.json"));
-  CHECK(summary["status"] == "diverged");
+  const Json summary = diverged_run_summary(dir, config);
   CHECK_THAT(summary["reason"].get<std::string>(),
              Catch::StartsWith("episode 1, step ") &&
                  Catch::Contains(": integrator: dopri5 did not reach t = "));

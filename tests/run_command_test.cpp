@@ -100,12 +100,7 @@ TEST_CASE("an injected NaN stops the run as diverged, saying where") {
   TempDir dir;
   Json config = tiny_config(4);
   config["train"]["inject_nan_at_step"] = 180;
-  write_text(dir.file("config.json"), config.dump());
-  const CommandResult r =
-      run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
-  CHECK(r.status == 3);
-  const Json summary = read_json(dir.file("run/summary.json"));
-  CHECK(summary["status"] == "diverged");
+  const Json summary = diverged_run_summary(dir, config);
   CHECK(summary["reason"].get<std::string>().find("episode 2") != std::string::npos);
   CHECK(summary["training"]["episodes"] == 1);
 }

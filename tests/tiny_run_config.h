@@ -32,4 +32,15 @@ inline Json tiny_config(int episodes) {
            {"interpolation", "hold"}}}}}}};
 }
 
+// Runs `config` in DIR/run, expects exit status 3 and status "diverged", and returns the summary.
+inline Json diverged_run_summary(const TempDir& dir, const Json& config) {
+  write_text(dir.file("config.json"), config.dump());
+  const CommandResult r =
+      run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
+  CHECK(r.status == 3);
+  const Json summary = read_json(dir.file("run/summary.json"));
+  CHECK(summary["status"] == "diverged");
+  return summary;
+}
+
 }  // namespace guidedrl::testing
