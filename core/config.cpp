@@ -106,6 +106,8 @@ ConfigReader::ConfigReader(Json* object, std::string path,
 }
 
 std::string ConfigReader::key_path(const std::string& key) const {
+  const auto located = located_.find(key);
+  if (located != located_.end()) return located->second;
   return path_.empty() ? key : path_ + "." + key;
 }
 

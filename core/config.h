@@ -1,5 +1,6 @@
 #pragma once
 
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -77,6 +78,9 @@ class ConfigReader {
 
   // A nested object (created empty when absent and `create` is set).
   ConfigReader child(const std::string& key, bool create = true);
+  // Names `key` by `path` in messages: a block copied in from elsewhere in the config (an eval
+  // record's ground motion into the env block) is reported where it was set.
+  void locate(const std::string& key, std::string path) { located_[key] = std::move(path); }
   // The raw JSON of a key, marked as read (for blocks handed to another reader).
   Json& raw(const std::string& key);
   // Marks a key as read without interpreting it.
@@ -95,6 +99,7 @@ class ConfigReader {
   std::string path_;
   std::shared_ptr<const ConfigOrigin> origin_;
   std::set<std::string> read_;
+  std::map<std::string, std::string> located_;
 };
 
 // Expands ${VAR} references; an unset variable is an InputError naming `where` and the variable.

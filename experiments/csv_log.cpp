@@ -1,8 +1,11 @@
 #include "experiments/csv_log.h"
 
+#include <fmt/format.h>
+
 #include <sstream>
 #include <stdexcept>
 
+#include "core/error.h"
 #include "core/files.h"
 #include "experiments/csv_text.h"
 
@@ -19,10 +22,26 @@ CsvLog::CsvLog(std::string path, std::vector<std::string> columns,
 
 CsvLog CsvLog::resume(std::string path, std::vector<std::string> columns, size_t preamble_lines,
                       size_t keep_rows) {
+  std::string header = csv_line(columns);
+  header.pop_back();  // its newline
   std::ifstream in(path);
   std::string kept, line;
-  for (size_t i = 0; i < preamble_lines + 1 + keep_rows && std::getline(in, line); ++i) {
+  size_t lines = 0;
+  for (; lines < preamble_lines + 1 + keep_rows && std::getline(in, line); ++lines) {
+    // The header must be this run's, and every row up to the checkpoint present: a log that
+    // lost rows would resume to a run whose record of its training is silently incomplete.
+    if (lines == preamble_lines && line != header) {
+      throw InputError(fmt::format("{}: the header is not this run's columns ({})", path,
+                                   header.size() > 60 ? header.substr(0, 60) + "..." : header));
+    }
     kept += line + "\n";
+  }
+  const size_t rows = lines > preamble_lines ? lines - preamble_lines - 1 : 0;
+  if (rows < keep_rows) {
+    throw InputError(fmt::format(
+        "{}: {} rows, but the run's last checkpoint is after episode {}: the log is incomplete; "
+        "restore it, or start the run afresh",
+        path, rows, keep_rows));
   }
   write_file_atomic(path, kept);
   CsvLog log;

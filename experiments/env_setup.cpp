@@ -26,9 +26,12 @@ ControlledEnv build_controlled_env(ConfigReader env_block, ConfigReader prior_bl
 }
 
 ControlledEnv build_controlled_env(Json env_json, Json prior_json,
-                                   std::shared_ptr<const ConfigOrigin> origin) {
-  return build_controlled_env(ConfigReader(&env_json, "env", origin),
-                              ConfigReader(&prior_json, "prior", origin));
+                                   std::shared_ptr<const ConfigOrigin> origin,
+                                   const BlockLocations& locations) {
+  ConfigReader env_block(&env_json, "env", origin);
+  env_block.locate("ground_motion", locations.ground_motion);
+  env_block.locate("steps", locations.steps);
+  return build_controlled_env(env_block, ConfigReader(&prior_json, locations.prior, origin));
 }
 
 }  // namespace guidedrl

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 
 #include "core/env.h"
 
@@ -17,8 +18,17 @@ struct ControlledEnv {
 // env's control period (`env.dt`).
 ControlledEnv build_controlled_env(ConfigReader env_block, ConfigReader prior_block);
 
+// Where the blocks of a copied env and prior were set in the config, for messages: an eval
+// record's ground motion and length are copied into the env block, a baseline into the prior's.
+struct BlockLocations {
+  std::string ground_motion = "env.ground_motion";
+  std::string steps = "env.steps";
+  std::string prior = "prior";
+};
+
 // The same from JSON copies (for baselines and evaluation envs that vary one block of a config).
 ControlledEnv build_controlled_env(Json env_json, Json prior_json,
-                                   std::shared_ptr<const ConfigOrigin> origin);
+                                   std::shared_ptr<const ConfigOrigin> origin,
+                                   const BlockLocations& locations = {});
 
 }  // namespace guidedrl

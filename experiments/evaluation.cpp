@@ -34,13 +34,18 @@ ActionFunction deterministic_policy(Agent& agent) {
 RecordEvaluator::RecordEvaluator(const EvalRecord& record, const EvaluationBlocks& blocks)
     : record_(record) {
   const Json env = env_for(record, blocks.env);
-  policy_env_ = build_controlled_env(env, blocks.prior, blocks.origin);
-  uncontrolled_env_ = build_controlled_env(env, Json{{"type", "zero"}}, blocks.origin);
+  BlockLocations locations;
+  locations.ground_motion = record.path;
+  if (record.steps) locations.steps = record.path + ".steps";
+  policy_env_ = build_controlled_env(env, blocks.prior, blocks.origin, locations);
+  uncontrolled_env_ = build_controlled_env(env, Json{{"type", "zero"}}, blocks.origin, locations);
   if (blocks.prior.value("type", "zero") != "zero") {
-    prior_env_ = build_controlled_env(env, blocks.prior, blocks.origin);
+    prior_env_ = build_controlled_env(env, blocks.prior, blocks.origin, locations);
   }
-  if (blocks.lqr_baseline)
-    lqr_env_ = build_controlled_env(env, *blocks.lqr_baseline, blocks.origin);
+  if (blocks.lqr_baseline) {
+    locations.prior = blocks.lqr_baseline_path;
+    lqr_env_ = build_controlled_env(env, *blocks.lqr_baseline, blocks.origin, locations);
+  }
 }
 
 double RecordEvaluator::cost(Agent& agent, uint64_t seed) {

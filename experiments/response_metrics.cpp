@@ -41,7 +41,8 @@ ResponseAccumulator::ResponseAccumulator(const std::vector<std::string>& signal_
 void ResponseAccumulator::add(const std::vector<double>& signals) {
   for (Channel* c : {&displacement_, &velocity_, &acceleration_, &force_}) {
     const double value = signals[c->index];
-    c->peak = std::max(c->peak, std::abs(value));
+    // A NaN sample makes the peak NaN (std::max would skip it and hide the divergence).
+    if (!(std::abs(value) <= c->peak)) c->peak = std::isnan(c->peak) ? c->peak : std::abs(value);
     c->sum_squares += value * value;
   }
   ++steps_;

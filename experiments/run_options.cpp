@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <limits>
 
 #include "core/error.h"
 
@@ -53,8 +54,12 @@ std::vector<EvalRecord> read_eval_records(ConfigReader& block, const std::string
     if (!entry.is_object()) block.fail(key, fmt::format("item {} is not a JSON object", i));
     EvalRecord record;
     if (entry.contains("steps")) {
-      if (!entry["steps"].is_number_integer() || entry["steps"].get<long>() < 1) {
-        block.fail(key, fmt::format("item {}: steps must be an integer >= 1", i));
+      // An int here; the env that runs the record bounds it further (as env.steps).
+      const Json& steps = entry["steps"];
+      if (!steps.is_number_integer() || steps.get<long long>() < 1 ||
+          steps.get<long long>() > std::numeric_limits<int>::max()) {
+        block.fail(key, fmt::format("item {}: steps = {}: expected an integer from 1 to {}", i,
+                                    steps.dump(), std::numeric_limits<int>::max()));
       }
       record.steps = entry["steps"].get<int>();
       entry.erase("steps");
@@ -64,6 +69,7 @@ std::vector<EvalRecord> read_eval_records(ConfigReader& block, const std::string
                       : record_name(entry, i);
     entry.erase("name");
     record.ground_motion = entry;
+    record.path = fmt::format("{}.{}", block.key_path(key), i);
     for (const auto& other : records) {
       if (other.name == record.name) {
         block.fail(key,
@@ -99,6 +105,7 @@ TestOptions TestOptions::from_config(ConfigReader& block, const EvalOptions& eva
   }
   if (block.has("lqr_baseline")) {
     o.lqr_baseline = block.raw("lqr_baseline");
+    o.lqr_baseline_path = block.key_path("lqr_baseline");
   } else {
     block.accept("lqr_baseline");
     if (run_prior.value("type", "zero") != "zero") o.lqr_baseline = run_prior;

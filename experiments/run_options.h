@@ -13,6 +13,7 @@ struct EvalRecord {
   std::string name;          // directory name under eval/ (default: the record's own name)
   Json ground_motion;        // an env.ground_motion block
   std::optional<int> steps;  // episode length on this record (default: env.steps)
+  std::string path = "env.ground_motion";  // where the block was set, for messages
 };
 
 // `train.*`: the training protocol (paper-method §5).
@@ -43,6 +44,7 @@ struct TestOptions {
   // The "lqr" baseline: a prior block evaluated at α = 1. Default: the run's prior at α = 1
   // (absent when the run has no prior and none is given).
   std::optional<Json> lqr_baseline;
+  std::string lqr_baseline_path = "prior";  // where it was set, for messages
 
   static TestOptions from_config(ConfigReader& block, const EvalOptions& eval,
                                  const Json& run_prior);

@@ -181,7 +181,7 @@ Trainer::Trainer(ConfigDocument doc, std::string run_directory)
 
   uncontrolled_env_ = build_controlled_env(doc_.root["env"], Json{{"type", "zero"}}, doc_.origin);
   const EvaluationBlocks blocks{doc_.root["env"], doc_.root["prior"], test_.lqr_baseline,
-                                doc_.origin};
+                                doc_.origin, test_.lqr_baseline_path};
   for (const auto& record : eval_.records) {
     evaluators_.push_back(std::make_unique<RecordEvaluator>(record, blocks));
   }

@@ -115,6 +115,12 @@ TEST_CASE("CSV records: a time column or one column with dt, and checks of both"
                     Contains("one-column record needs its sample period"));
   CHECK_THROWS_WITH(read_csv_record(dir.file("uneven.csv"), std::nullopt),
                     Contains("non-uniform time column"));
+  // One late step in the middle is named by its line, not by the first samples.
+  write_text(dir.file("gap.csv"),
+             "time_s,ground_accel_m_s2\n0,0\n0.02,0\n0.04,0\n0.07,0\n0.09,0\n");
+  CHECK_THROWS_WITH(read_csv_record(dir.file("gap.csv"), std::nullopt),
+                    Contains("gap.csv:5: non-uniform time column: step 0.03 s from the sample "
+                             "before (the others are 0.02 s)"));
 }
 
 TEST_CASE("the format follows the extension, and a file is read once per process") {

@@ -9,6 +9,7 @@
 
 using namespace guidedrl;
 using namespace guidedrl::testing;
+using Catch::Matchers::Contains;
 
 namespace {
 
@@ -181,16 +182,56 @@ TEST_CASE("eval tests against the run's own LQR baseline, at alpha = 1 as the ru
   CHECK(eval_lqr["peak_force"] == run_lqr["peak_force"]);
 }
 
-TEST_CASE("a bad test record fails before training, leaving no run directory") {
+TEST_CASE("a bad record, baseline or bound fails before training, named where it was set") {
   TempDir dir;
+  const auto error_of = [&](const Json& config) {
+    write_text(dir.file("config.json"), config.dump());
+    const CommandResult r =
+        run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
+    INFO(r.err);
+    CHECK(r.status == 2);
+    CHECK(line_count(r.err) == 1);
+    CHECK_FALSE(std::filesystem::exists(dir.file("run")));
+    return r.err;
+  };
+  // Eval and test records are run as copies of the env block, the LQR baseline as a copy of the
+  // prior's.
   Json config = tiny_config(1);
   config["test"]["records"][0] = {{"name", "x"}, {"type", "record"}, {"path", "missing.csv"}};
-  write_text(dir.file("config.json"), config.dump());
+  CHECK_THAT(error_of(config), Contains("test.records.0.path = \"missing.csv\""));
+  config = tiny_config(1);
+  config["eval"]["records"] = {{{"type", "record"}, {"path", "builtin:paper_like_train"}},
+                               {{"type", "record"}, {"path", "builtin:nosuch"}}};
+  CHECK_THAT(error_of(config), Contains("eval.records.1.path = \"builtin:nosuch\""));
+  config = tiny_config(1);
+  config["eval"]["records"] = {
+      {{"type", "record"}, {"path", "builtin:paper_like_train"}, {"steps", 20000000}}};
+  CHECK_THAT(error_of(config), Contains("eval.records.0.steps = 20000000"));
+  config = tiny_config(1);
+  config["test"]["lqr_baseline"] = config["prior"];
+  config["test"]["lqr_baseline"]["assumed_model"]["mass"] = -1.0;
+  CHECK_THAT(error_of(config), Contains("test.lqr_baseline.assumed_model.mass = -1"));
+  // Of two crossed bounds, the one that was set is named, not the one left at its default.
+  config = tiny_config(1);
+  config["agent"]["actor"]["log_std_min"] = 5.0;
+  CHECK_THAT(error_of(config), Contains("agent.actor.log_std_min = 5.0: expected a number <"));
+}
+
+TEST_CASE("resuming a run whose progress.csv lost rows is refused, and leaves it as it was") {
+  TempDir dir;
+  write_text(dir.file("config.json"), tiny_config(2).dump());
+  const std::string run = dir.file("run");
+  REQUIRE(run_guidedrl("run " + dir.file("config.json") + " --out " + run).status == 0);
+  std::filesystem::remove(run + "/summary.json");  // as if stopped after its last checkpoint
+  const std::string progress = read_text(run + "/progress.csv");
+  const std::string header_only = progress.substr(0, progress.find('\n') + 1);
+  write_text(run + "/progress.csv", header_only);
   const CommandResult r =
-      run_guidedrl("run " + dir.file("config.json") + " --out " + dir.file("run"));
+      run_guidedrl("run " + dir.file("config.json") + " --out " + run + " --resume");
   INFO(r.err);
   CHECK(r.status == 2);
-  CHECK(line_count(r.err) == 1);
-  CHECK(r.err.find("missing.csv") != std::string::npos);
-  CHECK_FALSE(std::filesystem::exists(dir.file("run")));
+  CHECK_THAT(r.err, Contains("progress.csv: 0 rows, but the run's last checkpoint is after "
+                             "episode 2"));
+  CHECK(read_text(run + "/progress.csv") == header_only);
+  CHECK_FALSE(std::filesystem::exists(run + "/summary.json"));
 }

@@ -30,14 +30,19 @@ struct Case {
   std::string expected;                // substring of the error line
 };
 
+// simulate on the good record into DIR/out, with one --set.
+CommandResult simulate_good_record(const TempDir& dir, const std::string& assignment) {
+  write_text(dir.file("record.csv"), kGoodRecord);
+  write_text(dir.file("config.json"), config("record.csv").dump());
+  return run_guidedrl("simulate " + dir.file("config.json") + " --out " + dir.file("out") +
+                      " --set " + assignment);
+}
+
 }  // namespace
 
 TEST_CASE("simulate writes config, timeseries and metrics for a good config") {
   TempDir dir;
-  write_text(dir.file("record.csv"), kGoodRecord);
-  write_text(dir.file("config.json"), config("record.csv").dump());
-  const CommandResult r = run_guidedrl("simulate " + dir.file("config.json") + " --out " +
-                                       dir.file("out") + " --set env.steps=3");
+  const CommandResult r = simulate_good_record(dir, "env.steps=3");
   INFO(r.err);
   REQUIRE(r.status == 0);
   const Json metrics = read_json(dir.file("out/metrics.json"));
@@ -47,6 +52,19 @@ TEST_CASE("simulate writes config, timeseries and metrics for a good config") {
   CHECK(resolved["env"]["steps"] == 3);
   CHECK(resolved["env"]["mass"] == 1.0);  // defaults are echoed
   CHECK(line_count(read_text(dir.file("out/timeseries.csv"))) == 4);
+}
+
+TEST_CASE("a response that turns NaN is diverged, with NaN peaks rather than the finite ones") {
+  TempDir dir;
+  // 1e200 m/s^2 overflows the plant's state to NaN within two steps.
+  const CommandResult r = simulate_good_record(dir, "env.ground_motion.scale=1e200");
+  INFO(r.out << r.err);
+  CHECK(r.status == 3);
+  const Json metrics = read_json(dir.file("out/metrics.json"));
+  CHECK(metrics["status"] == "diverged");
+  // NaN is written as null; a peak of 0 would hide the divergence behind a finite number.
+  CHECK(metrics["peak_displacement"].is_null());
+  CHECK(metrics["uncontrolled"]["peak_abs_acceleration"].is_null());
 }
 
 TEST_CASE("bad input gives one line naming what is wrong, exit status 2, and no output") {
@@ -60,6 +78,10 @@ TEST_CASE("bad input gives one line naming what is wrong, exit status 2, and no 
       {"typo'd key", kGoodRecord, {"env.stifness=100"}, "did you mean \"env.stiffness\""},
       {"R <= 0", kGoodRecord, {"prior.R=0"}, "prior.R"},
       {"unknown prior", kGoodRecord, {"prior.type=lqrr"}, "did you mean \"lqr\""},
+      {"a file format on a built-in record",
+       kGoodRecord,
+       {"env.ground_motion.path=builtin:paper_like_test", "env.ground_motion.format=wav"},
+       "env.ground_motion.format = \"wav\": a built-in record has its own format"},
       {"typo in a section simulate does not use",
        kGoodRecord,
        {"train.epsiodes=1"},

@@ -2,8 +2,12 @@
 // an in-process simulate sweep, and SIGTERM halfway then --resume running only what is missing.
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <map>
+#include <numeric>
 #include <sstream>
 
+#include "experiments/sweep/run_outcomes.h"
+#include "experiments/sweep/sweep_report.h"
 #include "experiments/trainer.h"
 #include "test_support.h"
 #include "tiny_run_config.h"
@@ -176,6 +180,45 @@ TEST_CASE("a simulate sweep runs in-process and reports closed-loop stability pe
   CHECK_THAT(read_text(dir.file("u/table.md")),
              Catch::Contains("2 of 2 points make the true closed loop unstable"));
   CHECK(line_count(read_text(dir.file("u/unstable.csv"))) == 3);
+
+  // A report.metrics entry that matches no metric is named, with the nearest name.
+  Json typo = config;
+  typo["sweep"]["axes"] = {{"prior.alpha", {0.5, 1.0}}};
+  typo["sweep"]["report"]["metrics"] = {"peak_abs_acceleration", "rms_abs_acceleraton"};
+  write_text(dir.file("typo.json"), typo.dump());
+  const CommandResult t =
+      run_guidedrl("sweep " + dir.file("typo.json") + " --out " + dir.file("t"));
+  CHECK(t.status == 0);
+  CHECK_THAT(t.err, Catch::Contains("\"rms_abs_acceleraton\" (did you mean "
+                                    "\"rms_abs_acceleration\"?)"));
+  CHECK_THAT(t.err, !Catch::Contains("\"peak_abs_acceleration\""));
+  CHECK_THAT(read_text(dir.file("t/table.md")),
+             Catch::Contains("entries that match no metric: \"rms_abs_acceleraton\""));
+}
+
+TEST_CASE(
+    "a point killed by SIGTERM before it could save is unfinished in the report, not failed") {
+  TempDir dir;
+  write_text(dir.file("s.json"), tiny_sweep().dump());
+  REQUIRE(run_guidedrl("sweep " + dir.file("s.json") + " --out " + dir.file("s") + " --dry-run")
+              .status == 0);
+  const SweepPlan plan = SweepPlan::open(dir.file("s"));
+  record_outcome(plan, 0, {143, 0.1, ""});      // SIGTERM during start-up
+  record_outcome(plan, 1, {1, 0.1, "failed"});  // a real failure
+  write_report(plan);
+  // results.csv rows are id, the swept values, status (no metrics: no point has results).
+  std::istringstream results(read_text(dir.file("s/results.csv")));
+  std::map<std::string, std::string> status;
+  for (std::string line; std::getline(results, line);) {
+    status[line.substr(0, line.find(','))] = line.substr(line.rfind(',') + 1);
+  }
+  CHECK(status[plan.run_id(0)] == "interrupted");
+  CHECK(status[plan.run_id(1)] == "failed");
+  CHECK(status[plan.run_id(2)] == "missing");
+  std::vector<double> failed = csv_column(dir.file("s/table.csv"), "failed");
+  std::vector<double> unfinished = csv_column(dir.file("s/table.csv"), "unfinished");
+  CHECK(std::accumulate(failed.begin(), failed.end(), 0.0) == 1.0);
+  CHECK(std::accumulate(unfinished.begin(), unfinished.end(), 0.0) == 7.0);
 }
 
 TEST_CASE("every shipped sweep plans, and every point of every training sweep builds") {

@@ -131,7 +131,11 @@ std::shared_ptr<const GroundMotionRecord> read_builtin(ConfigReader& block,
   }
   if (block.has("dt")) block.fail("dt", "a built-in record has its own sample period");
   block.accept("dt");
-  block.string("format", "auto", {"auto"});
+  if (block.string("format", "auto") != "auto") {
+    block.fail("format",
+               "a built-in record has its own format; remove format (csv and at2 are "
+               "for files)");
+  }
   return record;
 }
 

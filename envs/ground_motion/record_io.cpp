@@ -120,6 +120,7 @@ GroundMotionRecord read_csv_record(const std::string& path, std::optional<double
   GroundMotionRecord record;
   record.name = std::filesystem::path(path).stem().string();
   std::vector<double> times;
+  std::vector<size_t> time_lines;  // each time sample's line, for messages
   std::string line;
   size_t line_number = 0;
   size_t columns = 0;
@@ -148,7 +149,10 @@ GroundMotionRecord read_csv_record(const std::string& path, std::optional<double
         throw InputError(fmt::format("{}:{}: \"{}\" is not a number", path, line_number, cells[c]));
       }
     }
-    if (columns == 2) times.push_back(values[0]);
+    if (columns == 2) {
+      times.push_back(values[0]);
+      time_lines.push_back(line_number);
+    }
     record.accel.push_back(values.back());
   }
   if (record.accel.size() < 2) {
@@ -157,13 +161,20 @@ GroundMotionRecord read_csv_record(const std::string& path, std::optional<double
   if (columns == 2) {
     record.dt = (times.back() - times.front()) / (times.size() - 1);
     if (!(record.dt > 0)) throw InputError(path + ": time column must increase");
-    for (size_t i = 1; i < times.size(); ++i) {
-      const double step = times[i] - times[i - 1];
-      if (std::abs(step - record.dt) > 1e-6 * record.dt + 1e-9) {
+    // Steps are checked against the median step, which one bad step cannot move (the mean
+    // would, and make the first steps look wrong instead of the bad one).
+    std::vector<double> steps(times.size() - 1);
+    for (size_t i = 1; i < times.size(); ++i) steps[i - 1] = times[i] - times[i - 1];
+    std::vector<double> sorted = steps;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double typical = sorted[sorted.size() / 2];
+    for (size_t i = 0; i < steps.size(); ++i) {
+      if (std::abs(steps[i] - typical) > 1e-6 * std::abs(typical) + 1e-9) {
         throw InputError(fmt::format(
-            "{}: non-uniform time column: step {} between samples {} and {} (expected {}); "
+            "{}:{}: non-uniform time column: step {:.6g} s from the sample before (the others "
+            "are {:.6g} s); "
             "resample the record to a uniform period",
-            path, step, i - 1, i, record.dt));
+            path, time_lines[i + 1], steps[i], typical));
       }
     }
     if (dt && std::abs(*dt - record.dt) > 1e-6 * record.dt) {

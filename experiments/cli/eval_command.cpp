@@ -51,7 +51,8 @@ int evaluate_run(const EvalArguments& args, const CommonOptions& common) {
   const TestOptions test = TestOptions::from_config(test_block, eval, doc.root["prior"]);
   RecordEvaluator evaluator(
       record, EvaluationBlocks{doc.root["env"], doc.root["prior"], test.lqr_baseline,
-                               std::make_shared<ConfigOrigin>(ConfigOrigin{"--record", ""})});
+                               std::make_shared<ConfigOrigin>(ConfigOrigin{"--record", ""}),
+                               test.lqr_baseline_path});
   StagedDirectory staged(args.out, StagedDirectory::Owner{"eval", "--out"});
   const Json metrics = evaluator.evaluate(*agent, derive_seed(seed, "test"), staged.path());
   staged.commit();

@@ -111,7 +111,7 @@ ExecutionSummary run_processes(const SweepPlan& plan, int jobs) {
     record_outcome(plan, child.index, outcome);
     write_status_table(plan);
     ++done;
-    if (outcome.exit_status == 130) continue;  // stopped by us: neither a result nor a failure
+    if (outcome.interrupted()) continue;  // stopped by us: neither a result nor a failure
     summary.count(outcome.exit_status);
     progress.update(static_cast<long>(done),
                     fmt::format("{} running, {} failed", running.size(), summary.failed));

@@ -12,6 +12,10 @@ struct RunOutcome {
   int exit_status = -1;  // 0 ok, 2 bad input, 3 diverged, 130 interrupted, other: failed
   double seconds = 0.0;
   std::string message;  // the last line the run printed on failure
+
+  // Stopped, not failed: 130 is a run's own exit on SIGINT/SIGTERM, 143 a SIGTERM that came
+  // before its handler was installed (a sweep stopped while points start) or from scancel.
+  bool interrupted() const { return exit_status == 130 || exit_status == 143; }
 };
 
 void record_outcome(const SweepPlan& plan, size_t index, const RunOutcome& outcome);

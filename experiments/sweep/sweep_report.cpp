@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <set>
 
+#include "core/config.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "experiments/csv_text.h"
@@ -99,7 +102,9 @@ PointResult collect(const SweepPlan& plan, size_t index) {
   const Json result = read_json_or_null(dir + (simulate ? "/metrics.json" : "/summary.json"));
   if (result.is_null()) {
     const RunOutcome outcome = read_outcome(plan, index);
-    point.status = outcome.exit_status < 0 ? "missing" : "failed";
+    point.status = outcome.exit_status < 0 ? "missing"
+                   : outcome.interrupted() ? "interrupted"
+                                           : "failed";
     return point;
   }
   point.status = result.value("status", "failed");
@@ -223,6 +228,24 @@ std::string write_report(const SweepPlan& plan) {
     }
   }
 
+  // A pattern of the config's own that matches nothing is most likely a typo; the points' names
+  // are known only once they ran, so it is reported here rather than refused with the spec.
+  std::vector<std::string> unmatched;
+  for (const auto& pattern : spec.metrics) {
+    const bool any = std::any_of(metrics.begin(), metrics.end(),
+                                 [&](const std::string& name) { return matches(pattern, name); });
+    if (any || metrics.empty()) continue;
+    const std::string near = nearest_name(pattern, metrics);
+    unmatched.push_back(
+        fmt::format("\"{}\"{}", pattern, near.empty() ? "" : " (did you mean \"" + near + "\"?)"));
+  }
+  if (!unmatched.empty()) {
+    std::fprintf(stderr,
+                 "guidedrl: warning: sweep.report.metrics: %s match no metric of the runs; the "
+                 "names are the columns of %s/results.csv\n",
+                 fmt::format("{}", fmt::join(unmatched, ", ")).c_str(), plan.directory().c_str());
+  }
+
   std::vector<std::string> table_header = group_names;
   for (const char* c : {"runs", "ok", "diverged", "failed", "unfinished"})
     table_header.push_back(c);
@@ -236,6 +259,10 @@ std::string write_report(const SweepPlan& plan) {
       "the group's runs.\n\n",
       plan.directory(), points.size(), spec.command,
       group_names.empty() ? "nothing" : fmt::format("{}", fmt::join(group_names, ", ")));
+  if (!unmatched.empty()) {
+    md += fmt::format("`report.metrics` entries that match no metric: {}.\n\n",
+                      fmt::join(unmatched, ", "));
+  }
   std::vector<std::string> md_header = group_names;
   for (const char* c : {"runs", "ok", "diverged", "failed"}) md_header.push_back(c);
   md_header.insert(md_header.end(), shown.begin(), shown.end());

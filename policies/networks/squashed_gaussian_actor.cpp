@@ -10,9 +10,15 @@ SquashedGaussianOptions SquashedGaussianOptions::from_config(
     ConfigReader& block, const SquashedGaussianOptions& defaults) {
   SquashedGaussianOptions o;
   o.network = MlpOptions::from_config(block, defaults.network);
+  // A crossed pair is reported on the bound that was set, not on the one left at its default.
+  const bool min_set = block.has("log_std_min") && !block.has("log_std_max");
   o.log_std_min = block.number("log_std_min", defaults.log_std_min);
   o.log_std_max = block.number("log_std_max", defaults.log_std_max);
   if (o.log_std_max <= o.log_std_min) {
+    if (min_set) {
+      block.fail("log_std_min", fmt::format("expected a number < {} = {}",
+                                            block.key_path("log_std_max"), o.log_std_max));
+    }
     block.fail("log_std_max", fmt::format("expected a number > {} = {}",
                                           block.key_path("log_std_min"), o.log_std_min));
   }
