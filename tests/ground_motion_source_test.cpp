@@ -195,12 +195,12 @@ TEST_CASE("a list draws its records in turn, at random or always the first") {
   CHECK_THAT(
       error_of({{"type", "list"},
                 {"records", {{{"path", "builtin:paper_like_test"}, {"interpolation", "hold"}}}}}),
-      Contains("env.ground_motion.records[0].interpolation = \"hold\": set interpolation "
+      Contains("env.ground_motion.records.0.interpolation = \"hold\": set interpolation "
                "on the list"));
   CHECK_THAT(error_of({{"type", "list"}, {"records", {{{"type", "list"}}}}}),
-             Contains("env.ground_motion.records[0].type = \"list\": expected one of record, "
+             Contains("env.ground_motion.records.0.type = \"list\": expected one of record, "
                       "kanai_tajimi"));
   CHECK_THAT(error_of({{"type", "list"},
                        {"records", {{{"path", "builtin:paper_like_test"}, {"scael", 2}}}}}),
-             Contains("env.ground_motion.records[0].scael: unknown key"));
+             Contains("env.ground_motion.records.0.scael: unknown key"));
 }

@@ -188,7 +188,7 @@ std::unique_ptr<GroundMotionSource> make_list(ConfigReader& block, Interpolation
   const auto origin = std::make_shared<const ConfigOrigin>(block.origin());
   std::vector<std::unique_ptr<GroundMotionSource>> entries;
   for (size_t i = 0; i < records.size(); ++i) {
-    ConfigReader entry(&records[i], fmt::format("{}[{}]", block.key_path("records"), i), origin);
+    ConfigReader entry(&records[i], fmt::format("{}.{}", block.key_path("records"), i), origin);
     if (entry.has("interpolation")) {
       entry.fail("interpolation", "set interpolation on the list, for all its records");
     }
