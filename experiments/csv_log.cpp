@@ -20,29 +20,36 @@ CsvLog::CsvLog(std::string path, std::vector<std::string> columns,
   out_.open(path_, std::ios::app);
 }
 
-CsvLog CsvLog::resume(std::string path, std::vector<std::string> columns, size_t preamble_lines,
-                      size_t keep_rows) {
+std::string CsvLog::kept_on_resume(const std::string& path, const std::vector<std::string>& columns,
+                                   size_t preamble_lines, size_t keep_rows) {
+  // A log that lost rows or belongs to another run would resume to a run whose record of its
+  // training is silently incomplete.
+  const std::string remedy = "restore it, or start the run afresh in another --out";
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("{}: missing; --resume needs it ({})", path, remedy));
   std::string header = csv_line(columns);
   header.pop_back();  // its newline
-  std::ifstream in(path);
   std::string kept, line;
   size_t lines = 0;
   for (; lines < preamble_lines + 1 + keep_rows && std::getline(in, line); ++lines) {
-    // The header must be this run's, and every row up to the checkpoint present: a log that
-    // lost rows would resume to a run whose record of its training is silently incomplete.
     if (lines == preamble_lines && line != header) {
-      throw InputError(fmt::format("{}: the header is not this run's columns ({})", path,
-                                   header.size() > 60 ? header.substr(0, 60) + "..." : header));
+      throw InputError(fmt::format("{}:{}: \"{}\" where the header \"{}\" belongs ({})", path,
+                                   lines + 1, line.size() > 60 ? line.substr(0, 60) + "..." : line,
+                                   header.size() > 60 ? header.substr(0, 60) + "..." : header,
+                                   remedy));
     }
     kept += line + "\n";
   }
   const size_t rows = lines > preamble_lines ? lines - preamble_lines - 1 : 0;
   if (rows < keep_rows) {
-    throw InputError(fmt::format(
-        "{}: {} rows, but the run's last checkpoint is after episode {}: the log is incomplete; "
-        "restore it, or start the run afresh",
-        path, rows, keep_rows));
+    throw InputError(
+        fmt::format("{}: {} rows, but the run's last checkpoint is after episode {} ({})", path,
+                    rows, keep_rows, remedy));
   }
+  return kept;
+}
+
+CsvLog CsvLog::reopen(std::string path, std::vector<std::string> columns, const std::string& kept) {
   write_file_atomic(path, kept);
   CsvLog log;
   log.path_ = std::move(path);

@@ -13,9 +13,14 @@ class CsvLog {
   // Opens `path` fresh with `preamble` lines (e.g. a comment) and the header.
   CsvLog(std::string path, std::vector<std::string> columns,
          std::vector<std::string> preamble = {});
-  // Reopens an existing log keeping its preamble, header and the first `keep_rows` rows.
-  static CsvLog resume(std::string path, std::vector<std::string> columns, size_t preamble_lines,
-                       size_t keep_rows);
+  // What reopening an existing log for --resume keeps: its preamble, header and first
+  // `keep_rows` rows. Throws InputError, naming the file, when it is missing, its header is not
+  // `columns`, or it has fewer rows.
+  static std::string kept_on_resume(const std::string& path,
+                                    const std::vector<std::string>& columns, size_t preamble_lines,
+                                    size_t keep_rows);
+  // Reopens `path` as `kept` (from kept_on_resume), to append after it.
+  static CsvLog reopen(std::string path, std::vector<std::string> columns, const std::string& kept);
 
   const std::vector<std::string>& columns() const { return columns_; }
   // Cells in column order; empty strings for missing values.

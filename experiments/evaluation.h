@@ -17,7 +17,7 @@ struct EvaluationBlocks {
   Json prior;
   std::optional<Json> lqr_baseline;  // a prior block at α = 1
   std::shared_ptr<const ConfigOrigin> origin;
-  std::string lqr_baseline_path = "prior";  // where it was set, for messages
+  std::string lqr_baseline_path;  // where it was set, for messages
 };
 
 // Evaluates a policy on one record, deterministically, next to its baselines: uncontrolled, the

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <filesystem>
-#include <limits>
 
 #include "core/error.h"
 
@@ -51,29 +50,32 @@ std::vector<EvalRecord> read_eval_records(ConfigReader& block, const std::string
   std::vector<EvalRecord> records;
   for (size_t i = 0; i < list.size(); ++i) {
     Json entry = list[i];
-    if (!entry.is_object()) block.fail(key, fmt::format("item {} is not a JSON object", i));
     EvalRecord record;
+    record.path = fmt::format("{}.{}", block.key_path(key), i);
+    const auto fail = [&](const std::string& subkey, const Json& value, const std::string& what) {
+      const std::string at = subkey.empty() ? record.path : record.path + "." + subkey;
+      throw InputError(
+          fmt::format("{}: {} = {}: {}", block.origin().source_of(at), at, value.dump(), what));
+    };
+    if (!entry.is_object()) fail("", entry, "expected a ground-motion block (a JSON object)");
     if (entry.contains("steps")) {
-      // An int here; the env that runs the record bounds it further (as env.steps).
-      const Json& steps = entry["steps"];
-      if (!steps.is_number_integer() || steps.get<long long>() < 1 ||
-          steps.get<long long>() > std::numeric_limits<int>::max()) {
-        block.fail(key, fmt::format("item {}: steps = {}: expected an integer from 1 to {}", i,
-                                    steps.dump(), std::numeric_limits<int>::max()));
-      }
-      record.steps = entry["steps"].get<int>();
+      record.steps = entry["steps"];
       entry.erase("steps");
     }
-    record.name = entry.contains("name") && entry["name"].is_string()
-                      ? entry["name"].get<std::string>()
-                      : record_name(entry, i);
+    if (entry.contains("name") && !entry["name"].is_string()) {
+      fail("name", entry["name"], "expected a string (the record's directory name under eval/)");
+    }
+    record.name = entry.contains("name") ? entry["name"].get<std::string>() : record_name(entry, i);
     entry.erase("name");
+    if (record.name.empty() || record.name == "." || record.name == ".." ||
+        record.name.find('/') != std::string::npos) {
+      fail("name", record.name, "expected a directory name (not empty, no \"/\", not . or ..)");
+    }
     record.ground_motion = entry;
-    record.path = fmt::format("{}.{}", block.key_path(key), i);
     for (const auto& other : records) {
       if (other.name == record.name) {
-        block.fail(key,
-                   fmt::format("two records are named \"{}\"; give one a \"name\"", record.name));
+        fail("name", record.name,
+             fmt::format("another record ({}) has this name; give one a \"name\"", other.path));
       }
     }
     records.push_back(std::move(record));

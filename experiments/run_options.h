@@ -10,9 +10,10 @@ namespace guidedrl {
 
 // A record to evaluate on: a ground-motion block plus an optional name and episode length.
 struct EvalRecord {
-  std::string name;          // directory name under eval/ (default: the record's own name)
-  Json ground_motion;        // an env.ground_motion block
-  std::optional<int> steps;  // episode length on this record (default: env.steps)
+  std::string name;    // directory name under eval/ (default: the record's own name)
+  Json ground_motion;  // an env.ground_motion block
+  // Episode length on this record as given (default: env.steps); the env reads and bounds it.
+  std::optional<Json> steps;
   std::string path = "env.ground_motion";  // where the block was set, for messages
 };
 

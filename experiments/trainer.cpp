@@ -197,10 +197,15 @@ void Trainer::open_logs(bool resume) {
   const std::string progress = directory_ + "/progress.csv";
   const std::string monitor = directory_ + "/monitor.csv";
   if (resume) {
-    progress_ = std::make_unique<CsvLog>(
-        CsvLog::resume(progress, progress_columns(shield_ != nullptr), 0, state_->episodes_done));
-    monitor_ = std::make_unique<CsvLog>(
-        CsvLog::resume(monitor, {"r", "l", "t"}, 1, state_->episodes_done));
+    // Both are checked before either is rewritten.
+    const std::vector<std::string> columns = progress_columns(shield_ != nullptr);
+    const std::vector<std::string> monitor_columns = {"r", "l", "t"};
+    const std::string kept_progress =
+        CsvLog::kept_on_resume(progress, columns, 0, state_->episodes_done);
+    const std::string kept_monitor =
+        CsvLog::kept_on_resume(monitor, monitor_columns, 1, state_->episodes_done);
+    progress_ = std::make_unique<CsvLog>(CsvLog::reopen(progress, columns, kept_progress));
+    monitor_ = std::make_unique<CsvLog>(CsvLog::reopen(monitor, monitor_columns, kept_monitor));
     return;
   }
   progress_ = std::make_unique<CsvLog>(progress, progress_columns(shield_ != nullptr));
@@ -529,8 +534,8 @@ int Trainer::run(bool resume) {
     fs::create_directories(directory_);
     write_json_atomic(directory_ + "/config.json", resolved_config(doc_));
   }
+  open_logs(resumed);  // before anything of a resumed run is removed: it checks the logs
   fs::remove(summary_path);
-  open_logs(resumed);
 
   auto logger = spdlog::get("run");
   if (logger) spdlog::drop("run");

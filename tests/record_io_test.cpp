@@ -120,7 +120,7 @@ TEST_CASE("CSV records: a time column or one column with dt, and checks of both"
              "time_s,ground_accel_m_s2\n0,0\n0.02,0\n0.04,0\n0.07,0\n0.09,0\n");
   CHECK_THROWS_WITH(read_csv_record(dir.file("gap.csv"), std::nullopt),
                     Contains("gap.csv:5: non-uniform time column: step 0.03 s from the sample "
-                             "before (the others are 0.02 s)"));
+                             "before, the median step 0.02 s"));
 }
 
 TEST_CASE("the format follows the extension, and a file is read once per process") {

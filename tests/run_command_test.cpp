@@ -180,6 +180,20 @@ TEST_CASE("eval tests against the run's own LQR baseline, at alpha = 1 as the ru
   CHECK(eval_lqr["prior"]["alpha"] == 1.0);
   CHECK(eval_lqr["rms_abs_acceleration"] == run_lqr["rms_abs_acceleration"]);
   CHECK(eval_lqr["peak_force"] == run_lqr["peak_force"]);
+
+  // Errors name the flag that set the value: --record for the record, --set for the rest.
+  const auto eval_error = [&](const std::string& flags) {
+    const CommandResult bad =
+        run_guidedrl("eval " + dir.file("run") + " " + flags + " --out " + dir.file("e2"));
+    INFO(bad.err);
+    CHECK(bad.status == 2);
+    CHECK_FALSE(std::filesystem::exists(dir.file("e2")));
+    return bad.err;
+  };
+  CHECK_THAT(eval_error("--record missing.csv"),
+             Contains("--record missing.csv: env.ground_motion.path = \"missing.csv\""));
+  CHECK_THAT(eval_error("--record builtin:paper_like_test --set test.lqr_baseline.R=0"),
+             Contains("--set test.lqr_baseline.R=0: test.lqr_baseline.R = 0"));
 }
 
 TEST_CASE("a bad record, baseline or bound fails before training, named where it was set") {
@@ -207,6 +221,11 @@ TEST_CASE("a bad record, baseline or bound fails before training, named where it
   config["eval"]["records"] = {
       {{"type", "record"}, {"path", "builtin:paper_like_train"}, {"steps", 20000000}}};
   CHECK_THAT(error_of(config), Contains("eval.records.0.steps = 20000000"));
+  // A record's name is a directory under eval/: nothing that leaves it.
+  config["eval"]["records"] = {
+      {{"name", "../x"}, {"type", "record"}, {"path", "builtin:paper_like_train"}}};
+  CHECK_THAT(error_of(config),
+             Contains("eval.records.0.name = \"../x\": expected a directory name"));
   config = tiny_config(1);
   config["test"]["lqr_baseline"] = config["prior"];
   config["test"]["lqr_baseline"]["assumed_model"]["mass"] = -1.0;
@@ -217,21 +236,46 @@ TEST_CASE("a bad record, baseline or bound fails before training, named where it
   CHECK_THAT(error_of(config), Contains("agent.actor.log_std_min = 5.0: expected a number <"));
 }
 
-TEST_CASE("resuming a run whose progress.csv lost rows is refused, and leaves it as it was") {
+TEST_CASE("resuming a run whose logs lost rows or are another's is refused, touching nothing") {
   TempDir dir;
   write_text(dir.file("config.json"), tiny_config(2).dump());
   const std::string run = dir.file("run");
   REQUIRE(run_guidedrl("run " + dir.file("config.json") + " --out " + run).status == 0);
-  std::filesystem::remove(run + "/summary.json");  // as if stopped after its last checkpoint
+  // As if stopped after its last checkpoint: a summary that --resume continues from.
+  Json summary = read_json(run + "/summary.json");
+  summary["status"] = "interrupted";
+  write_text(run + "/summary.json", summary.dump());
   const std::string progress = read_text(run + "/progress.csv");
-  const std::string header_only = progress.substr(0, progress.find('\n') + 1);
-  write_text(run + "/progress.csv", header_only);
-  const CommandResult r =
-      run_guidedrl("run " + dir.file("config.json") + " --out " + run + " --resume");
-  INFO(r.err);
-  CHECK(r.status == 2);
-  CHECK_THAT(r.err, Contains("progress.csv: 0 rows, but the run's last checkpoint is after "
-                             "episode 2"));
-  CHECK(read_text(run + "/progress.csv") == header_only);
-  CHECK_FALSE(std::filesystem::exists(run + "/summary.json"));
+  const std::string monitor = read_text(run + "/monitor.csv");
+  const auto first_lines = [](const std::string& text, int count) {
+    size_t end = 0;
+    for (int i = 0; i < count; ++i) end = text.find('\n', end) + 1;
+    return text.substr(0, end);
+  };
+  const auto refusal = [&](const std::string& file, const std::string& text) {
+    write_text(run + "/" + file, text);
+    const CommandResult r =
+        run_guidedrl("run " + dir.file("config.json") + " --out " + run + " --resume");
+    INFO(r.err);
+    CHECK(r.status == 2);
+    CHECK(line_count(r.err) == 1);
+    // Nothing was rewritten or removed, the other log included.
+    CHECK(read_text(run + "/" + file) == text);
+    CHECK(read_text(run + "/summary.json") == summary.dump());
+    CHECK(read_text(run + "/" + (file == "monitor.csv" ? "progress.csv" : "monitor.csv")) ==
+          (file == "monitor.csv" ? progress : monitor));
+    return r.err;
+  };
+  CHECK_THAT(refusal("progress.csv", first_lines(progress, 1)),
+             Contains("progress.csv: 0 rows, but the run's last checkpoint is after episode 2"));
+  write_text(run + "/progress.csv", progress);
+  // monitor.csv: a JSON preamble line, the header, then a row per episode; one row lost.
+  CHECK_THAT(refusal("monitor.csv", first_lines(monitor, 3)),
+             Contains("monitor.csv: 1 rows, but the run's last checkpoint is after episode 2"));
+  CHECK_THAT(refusal("monitor.csv", monitor.substr(monitor.find('\n') + 1)),
+             Contains("monitor.csv:2: \"") && Contains("where the header \"r,l,t\" belongs"));
+  write_text(run + "/monitor.csv", monitor);
+  // With the logs whole, the same --resume goes through.
+  CHECK(run_guidedrl("run " + dir.file("config.json") + " --out " + run + " --resume").status == 0);
+  CHECK(read_json(run + "/summary.json")["status"] == "ok");
 }

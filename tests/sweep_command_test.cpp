@@ -181,14 +181,19 @@ TEST_CASE("a simulate sweep runs in-process and reports closed-loop stability pe
              Catch::Contains("2 of 2 points make the true closed loop unstable"));
   CHECK(line_count(read_text(dir.file("u/unstable.csv"))) == 3);
 
-  // A report.metrics entry that matches no metric is named, with the nearest name.
+  // A report.metrics entry that matches no metric is named, with the nearest name; a point
+  // whose response turned NaN (null peaks) reduces nothing.
   Json typo = config;
-  typo["sweep"]["axes"] = {{"prior.alpha", {0.5, 1.0}}};
-  typo["sweep"]["report"]["metrics"] = {"peak_abs_acceleration", "rms_abs_acceleraton"};
+  typo["sweep"]["axes"] = {{"env.ground_motion.scale", {1.0, 1e200}}};
+  typo["sweep"]["report"] = {{"group_by", Json::array()},
+                             {"metrics", {"peak_abs_acceleration", "rms_abs_acceleraton"}}};
   write_text(dir.file("typo.json"), typo.dump());
   const CommandResult t =
       run_guidedrl("sweep " + dir.file("typo.json") + " --out " + dir.file("t"));
   CHECK(t.status == 0);
+  const std::vector<double> reduces =
+      csv_column(dir.file("t/results.csv"), "reduces_rms_abs_acceleration");
+  CHECK(reduces == std::vector<double>{1.0, 0.0});
   CHECK_THAT(t.err, Catch::Contains("\"rms_abs_acceleraton\" (did you mean "
                                     "\"rms_abs_acceleration\"?)"));
   CHECK_THAT(t.err, !Catch::Contains("\"peak_abs_acceleration\""));

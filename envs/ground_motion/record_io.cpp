@@ -171,9 +171,8 @@ GroundMotionRecord read_csv_record(const std::string& path, std::optional<double
     for (size_t i = 0; i < steps.size(); ++i) {
       if (std::abs(steps[i] - typical) > 1e-6 * std::abs(typical) + 1e-9) {
         throw InputError(fmt::format(
-            "{}:{}: non-uniform time column: step {:.6g} s from the sample before (the others "
-            "are {:.6g} s); "
-            "resample the record to a uniform period",
+            "{}:{}: non-uniform time column: step {:.6g} s from the sample before, the median "
+            "step {:.6g} s; resample the record to a uniform period",
             path, time_lines[i + 1], steps[i], typical));
       }
     }

@@ -43,16 +43,21 @@ int evaluate_run(const EvalArguments& args, const CommonOptions& common) {
       doc.root["env"]["ground_motion"].value("interpolation", std::string("linear"));
   record.ground_motion = ground_motion;
   record.name = args.record;
-  if (args.steps > 0) record.steps = args.steps;
+  // The record and its length come from the flags, so errors in them name the flags.
+  auto origin = std::make_shared<ConfigOrigin>(*doc.origin);
+  origin->overrides.emplace_back("env.ground_motion", "--record " + args.record);
+  Json env = doc.root["env"];
+  if (args.steps > 0) {
+    env["steps"] = args.steps;
+    origin->overrides.emplace_back("env.steps", "--steps " + std::to_string(args.steps));
+  }
   // The run's own test baselines (the LQR at α = 1 unless test.lqr_baseline says otherwise).
   ConfigReader eval_block = top.child("eval");
   const EvalOptions eval = EvalOptions::from_config(eval_block, doc.root["env"]["ground_motion"]);
   ConfigReader test_block = top.child("test");
   const TestOptions test = TestOptions::from_config(test_block, eval, doc.root["prior"]);
-  RecordEvaluator evaluator(
-      record, EvaluationBlocks{doc.root["env"], doc.root["prior"], test.lqr_baseline,
-                               std::make_shared<ConfigOrigin>(ConfigOrigin{"--record", ""}),
-                               test.lqr_baseline_path});
+  RecordEvaluator evaluator(record, EvaluationBlocks{env, doc.root["prior"], test.lqr_baseline,
+                                                     origin, test.lqr_baseline_path});
   StagedDirectory staged(args.out, StagedDirectory::Owner{"eval", "--out"});
   const Json metrics = evaluator.evaluate(*agent, derive_seed(seed, "test"), staged.path());
   staged.commit();

@@ -111,7 +111,8 @@ ExecutionSummary run_processes(const SweepPlan& plan, int jobs) {
     record_outcome(plan, child.index, outcome);
     write_status_table(plan);
     ++done;
-    if (outcome.interrupted()) continue;  // stopped by us: neither a result nor a failure
+    // Stopped by us: neither a result nor a failure. A point killed by someone else failed.
+    if (stopping && outcome.interrupted()) continue;
     summary.count(outcome.exit_status);
     progress.update(static_cast<long>(done),
                     fmt::format("{} running, {} failed", running.size(), summary.failed));

@@ -14,7 +14,7 @@ struct RunOutcome {
   std::string message;  // the last line the run printed on failure
 
   // Stopped, not failed: 130 is a run's own exit on SIGINT/SIGTERM, 143 a SIGTERM that came
-  // before its handler was installed (a sweep stopped while points start) or from scancel.
+  // before its handler was installed (a sweep stopped while its points start).
   bool interrupted() const { return exit_status == 130 || exit_status == 143; }
 };
 

@@ -114,7 +114,8 @@ PointResult collect(const SweepPlan& plan, size_t index) {
     for (const char* key : {"peak_abs_acceleration", "rms_abs_acceleration"}) {
       const auto v = number_at(result, key);
       const auto u = number_at(result, std::string("uncontrolled.") + key);
-      if (v && u) point.metrics[std::string("reduces_") + key] = ok && *v < *u ? 1.0 : 0.0;
+      // A diverged point reduces nothing, even where its peaks are NaN (null) and so absent.
+      if (!ok || (v && u)) point.metrics[std::string("reduces_") + key] = ok && *v < *u ? 1.0 : 0.0;
     }
     if (result.contains("true_closed_loop")) point.closed_loop = result["true_closed_loop"];
   }
