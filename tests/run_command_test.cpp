@@ -191,7 +191,8 @@ TEST_CASE("eval tests against the run's own LQR baseline, at alpha = 1 as the ru
     return bad.err;
   };
   CHECK_THAT(eval_error("--record missing.csv"),
-             Contains("--record missing.csv: env.ground_motion.path = \"missing.csv\""));
+             Contains("--record missing.csv: env.ground_motion.path = \"missing.csv\": file not "
+                      "found: missing.csv"));  // relative to the working directory
   CHECK_THAT(eval_error("--record builtin:paper_like_test --set test.lqr_baseline.R=0"),
              Contains("--set test.lqr_baseline.R=0: test.lqr_baseline.R = 0"));
 }

@@ -46,6 +46,7 @@ int evaluate_run(const EvalArguments& args, const CommonOptions& common) {
   // The record and its length come from the flags, so errors in them name the flags.
   auto origin = std::make_shared<ConfigOrigin>(*doc.origin);
   origin->overrides.emplace_back("env.ground_motion", "--record " + args.record);
+  origin->directory = "";  // --record is relative to the working directory, not to the run's
   Json env = doc.root["env"];
   if (args.steps > 0) {
     env["steps"] = args.steps;
