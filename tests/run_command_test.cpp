@@ -235,6 +235,9 @@ TEST_CASE("a bad record, baseline or bound fails before training, named where it
   config = tiny_config(1);
   config["agent"]["actor"]["log_std_min"] = 5.0;
   CHECK_THAT(error_of(config), Contains("agent.actor.log_std_min = 5.0: expected a number <"));
+  config = tiny_config(1);
+  config["agent"]["actor"]["log_std_max"] = -30.0;
+  CHECK_THAT(error_of(config), Contains("agent.actor.log_std_max = -30.0: expected a number >"));
 }
 
 TEST_CASE("resuming a run whose logs lost rows or are another's is refused, touching nothing") {

@@ -202,14 +202,15 @@ TEST_CASE("a simulate sweep runs in-process and reports closed-loop stability pe
 }
 
 TEST_CASE(
-    "a point killed by SIGTERM before it could save is unfinished in the report, not failed") {
+    "a point the sweep stopped before it could save is unfinished in the report, not failed") {
   TempDir dir;
   write_text(dir.file("s.json"), tiny_sweep().dump());
   REQUIRE(run_guidedrl("sweep " + dir.file("s.json") + " --out " + dir.file("s") + " --dry-run")
               .status == 0);
   const SweepPlan plan = SweepPlan::open(dir.file("s"));
-  record_outcome(plan, 0, {143, 0.1, ""});      // SIGTERM during start-up
-  record_outcome(plan, 1, {1, 0.1, "failed"});  // a real failure
+  // As the executor records a point it stopped, also one still starting (no summary.json).
+  record_outcome(plan, 0, {130, 0.1, ""});
+  record_outcome(plan, 1, {143, 0.1, ""});  // a SIGTERM from elsewhere: a failure
   write_report(plan);
   // results.csv rows are id, the swept values, status (no metrics: no point has results).
   std::istringstream results(read_text(dir.file("s/results.csv")));

@@ -105,14 +105,16 @@ ExecutionSummary run_processes(const SweepPlan& plan, int jobs) {
     running.erase(it);
     RunOutcome outcome;
     outcome.exit_status = exit_status_of(wait_status);
+    // A point this sweep stopped while it started up died of the SIGTERM before its handler was
+    // installed: interrupted all the same. A SIGTERM from elsewhere is a failure.
+    if (stopping && outcome.exit_status == 128 + SIGTERM) outcome.exit_status = 130;
     outcome.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - child.start).count();
     if (outcome.exit_status != 0) outcome.message = last_line(plan.log_path(child.index));
     record_outcome(plan, child.index, outcome);
     write_status_table(plan);
     ++done;
-    // Stopped by us: neither a result nor a failure. A point killed by someone else failed.
-    if (stopping && outcome.interrupted()) continue;
+    if (outcome.interrupted()) continue;  // stopped by us: neither a result nor a failure
     summary.count(outcome.exit_status);
     progress.update(static_cast<long>(done),
                     fmt::format("{} running, {} failed", running.size(), summary.failed));

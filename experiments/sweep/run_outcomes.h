@@ -13,9 +13,9 @@ struct RunOutcome {
   double seconds = 0.0;
   std::string message;  // the last line the run printed on failure
 
-  // Stopped, not failed: 130 is a run's own exit on SIGINT/SIGTERM, 143 a SIGTERM that came
-  // before its handler was installed (a sweep stopped while its points start).
-  bool interrupted() const { return exit_status == 130 || exit_status == 143; }
+  // Stopped, not failed: a run's own exit on SIGINT/SIGTERM (an executor records a point it
+  // stopped before the run's handler was installed the same way).
+  bool interrupted() const { return exit_status == 130; }
 };
 
 void record_outcome(const SweepPlan& plan, size_t index, const RunOutcome& outcome);
