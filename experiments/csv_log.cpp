@@ -29,14 +29,15 @@ std::string CsvLog::kept_on_resume(const std::string& path, const std::vector<st
   if (!in) throw InputError(fmt::format("{}: missing; --resume needs it ({})", path, remedy));
   std::string header = csv_line(columns);
   header.pop_back();  // its newline
+  const auto shortened = [](const std::string& text) {
+    return text.size() > 60 ? text.substr(0, 60) + "..." : text;
+  };
   std::string kept, line;
   size_t lines = 0;
   for (; lines < preamble_lines + 1 + keep_rows && std::getline(in, line); ++lines) {
     if (lines == preamble_lines && line != header) {
       throw InputError(fmt::format("{}:{}: \"{}\" where the header \"{}\" belongs ({})", path,
-                                   lines + 1, line.size() > 60 ? line.substr(0, 60) + "..." : line,
-                                   header.size() > 60 ? header.substr(0, 60) + "..." : header,
-                                   remedy));
+                                   lines + 1, shortened(line), shortened(header), remedy));
     }
     kept += line + "\n";
   }

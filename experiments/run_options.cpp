@@ -3,8 +3,8 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <memory>
 
-#include "core/error.h"
 
 namespace guidedrl {
 
@@ -47,37 +47,30 @@ std::vector<EvalRecord> read_eval_records(ConfigReader& block, const std::string
                "expected a non-empty list of ground-motion blocks, e.g. "
                "[{\"type\": \"record\", \"path\": \"test.csv\"}]");
   }
+  const auto origin = std::make_shared<const ConfigOrigin>(block.origin());
   std::vector<EvalRecord> records;
   for (size_t i = 0; i < list.size(); ++i) {
     Json entry = list[i];
     EvalRecord record;
     record.path = fmt::format("{}.{}", block.key_path(key), i);
-    const auto fail = [&](const std::string& subkey, const Json& value, const std::string& what) {
-      const std::string at = subkey.empty() ? record.path : record.path + "." + subkey;
-      throw InputError(
-          fmt::format("{}: {} = {}: {}", block.origin().source_of(at), at, value.dump(), what));
-    };
-    if (!entry.is_object()) fail("", entry, "expected a ground-motion block (a JSON object)");
+    ConfigReader item(&entry, record.path, origin);  // refuses an item that is not an object
     if (entry.contains("steps")) {
       record.steps = entry["steps"];
       entry.erase("steps");
     }
-    if (entry.contains("name") && !entry["name"].is_string()) {
-      fail("name", entry["name"], "expected a string (the record's directory name under eval/)");
-    }
-    record.name = entry.contains("name") ? entry["name"].get<std::string>() : record_name(entry, i);
-    entry.erase("name");
+    record.name = item.string("name", record_name(entry, i));
     if (record.name.empty() || record.name == "." || record.name == ".." ||
         record.name.find('/') != std::string::npos) {
-      fail("name", record.name, "expected a directory name (not empty, no \"/\", not . or ..)");
+      item.fail("name", "expected a directory name (not empty, no \"/\", not . or ..)");
     }
-    record.ground_motion = entry;
     for (const auto& other : records) {
       if (other.name == record.name) {
-        fail("name", record.name,
-             fmt::format("another record ({}) has this name; give one a \"name\"", other.path));
+        item.fail("name", fmt::format("another record ({}) has this name; give one a \"name\"",
+                                      other.path));
       }
     }
+    entry.erase("name");
+    record.ground_motion = entry;
     records.push_back(std::move(record));
   }
   return records;
