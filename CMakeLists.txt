@@ -45,15 +45,17 @@ guidedrl_library(guidedrl_policies policies)
 # trap; the values computed are the same.
 set_source_files_properties(policies/networks/dense_kernels.cpp PROPERTIES COMPILE_OPTIONS
                             -fno-trapping-math)
-# at::parallel_for splits the AVX-512 product over `guidedrl --threads` only where it is compiled
-# with OpenMP, LibTorch's own thread pool (libgomp). GCC 12's AVX-512 shuffle intrinsics warn
+# at::parallel_for splits the AVX-512 and AVX2 products over `guidedrl --threads` only where they
+# are compiled with OpenMP, LibTorch's own thread pool (libgomp). GCC 12's AVX-512 shuffle intrinsics warn
 # about their own undefined pass-through operand (GCC bug 105593). The epilogues must round as
 # the separate loops do, which GCC's default contraction of a * b + c into an FMA would not.
-set_source_files_properties(policies/networks/avx512_gemm.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(policies/networks/avx512_gemm.cpp policies/networks/avx2_gemm.cpp
+                            PROPERTIES COMPILE_OPTIONS
                             "${OpenMP_CXX_FLAGS};-Wno-maybe-uninitialized;-ffp-contract=off")
 set_source_files_properties(policies/networks/avx512_rows.cpp
-                            policies/networks/avx512_narrow_gemm.cpp PROPERTIES COMPILE_OPTIONS
-                            "-Wno-maybe-uninitialized;-ffp-contract=off")
+                            policies/networks/avx512_narrow_gemm.cpp
+                            policies/networks/avx2_rows.cpp policies/networks/avx2_narrow_gemm.cpp
+                            PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-ffp-contract=off")
 # Adam's square root vectorises only when it need not set errno (its argument is never negative).
 # Its AVX clones must not contract a * b + c into one rounding that the tensor arithmetic it
 # reproduces does not have (GCC contracts by default in C++); its explicit std::fma stays.

@@ -21,10 +21,16 @@ foreach(source ${test_sources})
 endforeach()
 
 # The hand-written passes and agents once more on OpenBLAS (GUIDEDRL_GEMM=blas), the product of
-# CPUs without AVX-512. `--name` only gives this second discovery its own file.
+# CPUs without AVX2, and on the AVX2 kernel (GUIDEDRL_GEMM=avx2), which CPUs with AVX-512 would
+# not otherwise run; the products' tests also on AVX2, for its fused epilogues. `--name` only gives
+# each further discovery its own file.
 foreach(name network_pass_test agent_reference_test)
   catch_discover_tests(${name} TEST_PREFIX "openblas: " EXTRA_ARGS --name openblas
                        PROPERTIES TIMEOUT 300 ENVIRONMENT GUIDEDRL_GEMM=blas)
+endforeach()
+foreach(name gemm_test network_pass_test agent_reference_test)
+  catch_discover_tests(${name} TEST_PREFIX "avx2: " EXTRA_ARGS --name avx2
+                       PROPERTIES TIMEOUT 300 ENVIRONMENT GUIDEDRL_GEMM=avx2)
 endforeach()
 
 # Opt-in: `guidedrl sweep --executor slurm --submit` on a throwaway single-node Slurm

@@ -1,7 +1,8 @@
-// The network passes' matrix product: the AVX-512 kernel and the dispatching dense::gemm against
-// a double-precision reference, for every transpose, ragged edges, several depth blocks and
-// accumulation, and bitwise the same on one thread and two; the narrow kernel bitwise the wide;
-// the element-wise kernels bitwise their scalar loops.
+// The network passes' matrix product: the AVX-512 and AVX2 kernels and the dispatching dense::gemm
+// against a double-precision reference, for every transpose, ragged edges, several depth blocks
+// and accumulation, and bitwise the same on one thread and two; both kernels bitwise one
+// documented order of summation, so that they agree; each narrow kernel bitwise its wide one; the
+// element-wise kernels bitwise their scalar loops.
 #include <ATen/Parallel.h>
 #include <torch/torch.h>  // before Catch: c10 defines a CHECK of its own
 
@@ -11,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "policies/networks/avx2_gemm.h"
 #include "policies/networks/avx512_gemm.h"
 #include "policies/networks/avx512_narrow_gemm.h"
 #include "policies/networks/dense_kernels.h"
@@ -20,11 +22,16 @@ using guidedrl::Activation;
 
 namespace {
 
-// The AVX-512 kernel without an epilogue, as a Product.
+// The hand-written wide kernels without an epilogue, as Products.
 void avx512_product(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a,
                     int64_t lda, const float* b, int64_t ldb, bool accumulate, float* c,
                     int64_t ldc) {
   avx512_sgemm(trans_a, trans_b, m, n, k, a, lda, b, ldb, accumulate, c, ldc);
+}
+void avx2_product(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a,
+                  int64_t lda, const float* b, int64_t ldb, bool accumulate, float* c,
+                  int64_t ldc) {
+  avx2_sgemm(trans_a, trans_b, m, n, k, a, lda, b, ldb, accumulate, c, ldc);
 }
 
 struct Problem {
@@ -113,59 +120,130 @@ TEST_CASE("dense::gemm computes op(a) op(b) for every transpose, edge and depth"
   check_against_reference(&gemm);
 }
 
-TEST_CASE("the AVX-512 product matches the reference and does not depend on the thread count") {
-  if (!avx512_available()) {
-    WARN("skipped: this CPU has no AVX-512 (dense::gemm uses OpenBLAS here)");
-    return;
+namespace {
+
+using NarrowProduct = void (*)(bool, bool, int64_t, int64_t, int64_t, const float*, int64_t,
+                               const float*, int64_t, bool, float*, int64_t, bool);
+
+// A hand-written kernel: its wide product and its narrow one, where the CPU can run them.
+struct HandKernel {
+  const char* name;
+  bool available;
+  Product wide;
+  NarrowProduct narrow;
+};
+
+std::vector<HandKernel> hand_kernels() {
+  std::vector<HandKernel> kernels = {
+      {"AVX-512", avx512_available(), &avx512_product, &avx512_narrow_sgemm},
+      {"AVX2", avx2_available(), &avx2_product, &avx2_narrow_sgemm}};
+  for (const HandKernel& kernel : kernels) {
+    if (!kernel.available)
+      WARN("skipped for " << kernel.name << ": this CPU has no " << kernel.name);
   }
-  check_against_reference(&avx512_product);
+  return kernels;
+}
+
+// c as the kernels document their order: per element and depth block, fused multiply-adds over k
+// in order from zero, then added to what c holds (c itself when accumulating).
+std::vector<float> ordered_sums(const Problem& p, bool accumulate) {
+  std::vector<float> c = p.c;
+  for (int64_t i = 0; i < p.m; ++i) {
+    for (int64_t j = 0; j < p.n; ++j) {
+      float& element = c[i * p.ldc + j];
+      bool add = accumulate;
+      for (int64_t d0 = 0; d0 < p.k; d0 += kDepthBlock) {
+        float sum = 0.0f;
+        for (int64_t kk = d0; kk < std::min(p.k, d0 + kDepthBlock); ++kk) {
+          const float a = p.trans_a ? p.a[kk * p.lda + i] : p.a[i * p.lda + kk];
+          const float b = p.trans_b ? p.b[j * p.ldb + kk] : p.b[kk * p.ldb + j];
+          sum = std::fma(a, b, sum);
+        }
+        element = add ? sum + element : sum;
+        add = true;
+      }
+      if (p.k == 0 && !accumulate) element = 0.0f;
+    }
+  }
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("each hand-written product matches the reference and does not depend on the threads") {
   const int threads = at::get_num_threads();
-  for (const bool trans_a : {false, true}) {
-    const Problem p(trans_a, !trans_a, 512, 256, 300, 7);
-    at::set_num_threads(1);
-    const std::vector<float> one = run(&avx512_product, p, true);
-    at::set_num_threads(2);
-    const std::vector<float> two = run(&avx512_product, p, true);
-    CHECK(one == two);
-    CHECK(one != p.c);
+  for (const HandKernel& kernel : hand_kernels()) {
+    if (!kernel.available) continue;
+    INFO("kernel " << kernel.name);
+    check_against_reference(kernel.wide);
+    for (const bool trans_a : {false, true}) {
+      const Problem p(trans_a, !trans_a, 512, 256, 300, 7);
+      at::set_num_threads(1);
+      const std::vector<float> one = run(kernel.wide, p, true);
+      at::set_num_threads(2);
+      const std::vector<float> two = run(kernel.wide, p, true);
+      CHECK(one == two);
+      CHECK(one != p.c);
+    }
   }
   at::set_num_threads(threads);
 }
 
-TEST_CASE("the narrow product sums as the AVX-512 product, bit for bit, also as a transpose") {
-  if (!avx512_available()) {
-    WARN("skipped: this CPU has no AVX-512 (dense::gemm uses OpenBLAS here)");
-    return;
+TEST_CASE("the AVX-512 and AVX2 products sum in one documented order, so they agree bit for bit") {
+  for (const HandKernel& kernel : hand_kernels()) {
+    if (!kernel.available) continue;
+    unsigned seed = 200;
+    for (const auto& shape : kShapes) {
+      for (int t = 0; t < 4; ++t) {
+        for (const bool accumulate : {false, true}) {
+          const Problem p(t & 1, t & 2, shape[0], shape[1], shape[2], seed++);
+          INFO("kernel " << kernel.name << " m " << p.m << " n " << p.n << " k " << p.k
+                         << " trans_a " << p.trans_a << " trans_b " << p.trans_b << " accumulate "
+                         << accumulate);
+          CHECK(run(kernel.wide, p, accumulate) == ordered_sums(p, accumulate));
+        }
+      }
+    }
   }
+}
+
+TEST_CASE("each narrow product sums as its wide product, bit for bit, also as a transpose") {
   // m x n x k with n <= 2, computed directly, and with m and n swapped, as its transpose.
   const std::vector<std::vector<int64_t>> shapes = {{512, 2, 256}, {256, 1, 256}, {70, 2, 600},
                                                     {1, 2, 17},    {65, 1, 64},   {3, 2, 257}};
-  unsigned seed = 100;
-  for (const auto& shape : shapes) {
-    for (int t = 0; t < 4; ++t) {
-      for (const bool accumulate : {false, true}) {
-        const bool ta = t & 1, tb = t & 2;
-        INFO("m " << shape[0] << " n " << shape[1] << " k " << shape[2] << " trans_a " << ta
-                  << " trans_b " << tb << " accumulate " << accumulate);
-        const Problem direct(ta, tb, shape[0], shape[1], shape[2], seed++);
-        std::vector<float> narrow = direct.c;
-        avx512_narrow_sgemm(ta, tb, direct.m, direct.n, direct.k, direct.a.data(), direct.lda,
-                            direct.b.data(), direct.ldb, accumulate, narrow.data(), direct.ldc);
-        CHECK(narrow == run(&avx512_product, direct, accumulate));
-        // c[n, m] = op(a) op(b) computed as cᵀ = op(b)ᵀ op(a)ᵀ.
-        const Problem wide(ta, tb, shape[1], shape[0], shape[2], seed++);
-        std::vector<float> transposed = wide.c;
-        avx512_narrow_sgemm(!tb, !ta, wide.n, wide.m, wide.k, wide.b.data(), wide.ldb,
-                            wide.a.data(), wide.lda, accumulate, transposed.data(), wide.ldc, true);
-        CHECK(transposed == run(&avx512_product, wide, accumulate));
+  for (const HandKernel& kernel : hand_kernels()) {
+    if (!kernel.available) continue;
+    unsigned seed = 100;
+    for (const auto& shape : shapes) {
+      for (int t = 0; t < 4; ++t) {
+        for (const bool accumulate : {false, true}) {
+          const bool ta = t & 1, tb = t & 2;
+          INFO("kernel " << kernel.name << " m " << shape[0] << " n " << shape[1] << " k "
+                         << shape[2] << " trans_a " << ta << " trans_b " << tb << " accumulate "
+                         << accumulate);
+          const Problem direct(ta, tb, shape[0], shape[1], shape[2], seed++);
+          std::vector<float> narrow = direct.c;
+          kernel.narrow(ta, tb, direct.m, direct.n, direct.k, direct.a.data(), direct.lda,
+                        direct.b.data(), direct.ldb, accumulate, narrow.data(), direct.ldc, false);
+          CHECK(narrow == run(kernel.wide, direct, accumulate));
+          // c[n, m] = op(a) op(b) computed as cᵀ = op(b)ᵀ op(a)ᵀ.
+          const Problem wide(ta, tb, shape[1], shape[0], shape[2], seed++);
+          std::vector<float> transposed = wide.c;
+          kernel.narrow(!tb, !ta, wide.n, wide.m, wide.k, wide.b.data(), wide.ldb, wide.a.data(),
+                        wide.lda, accumulate, transposed.data(), wide.ldc, true);
+          CHECK(transposed == run(kernel.wide, wide, accumulate));
+        }
       }
     }
   }
 }
 
 TEST_CASE("an empty depth writes zeros, or leaves c alone when accumulating") {
-  for (const Product product : {&gemm, &avx512_product}) {
-    if (product == &avx512_product && !avx512_available()) continue;
+  std::vector<Product> products = {&gemm};
+  for (const HandKernel& kernel : hand_kernels()) {
+    if (kernel.available) products.push_back(kernel.wide);
+  }
+  for (const Product product : products) {
     for (const int64_t n : {40, 2}) {  // gemm() sends 2 columns to the narrow kernel
       INFO("n " << n);
       Problem p(false, false, 20, n, 0, 3);

@@ -121,3 +121,23 @@ TEST_CASE("a record path through an unset variable names the variable to set") {
   CHECK(r.err.find("GUIDEDRL_TEST_UNSET_DATA") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir.file("out")));
 }
+
+TEST_CASE("GUIDEDRL_GEMM picks the product kernel, and a bad value fails before any work") {
+  TempDir dir;
+  const CommandResult bad = run_guidedrl(
+      "simulate " + dir.file("config.json") + " --out " + dir.file("out"), "GUIDEDRL_GEMM=avx9");
+  INFO(bad.err);
+  CHECK(bad.status == 2);
+  CHECK(line_count(bad.err) == 1);
+  CHECK(bad.err.find("GUIDEDRL_GEMM=\"avx9\"") != std::string::npos);
+  CHECK(bad.err.find("\"blas\"") != std::string::npos);
+  // The chosen kernel is what `bench update` reports.
+  for (const std::string kernel : {"blas", "avx2"}) {
+    if (kernel == "avx2" && !__builtin_cpu_supports("avx2")) continue;
+    const CommandResult r =
+        run_guidedrl("bench update --updates 2 --warmup 0", "GUIDEDRL_GEMM=" + kernel);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    CHECK(nlohmann::json::parse(r.out)["gemm_kernel"] == (kernel == "blas" ? "openblas" : "avx2"));
+  }
+}

@@ -2,15 +2,13 @@
 
 #include <cstdint>
 
+#include "policies/networks/simd_gemm.h"
+
 // A single-precision matrix product with AVX-512 for products of one or two columns (the
 // actor's heads of one action, an action's column of an input gradient), where the 32-column
 // tile of avx512_gemm.h would compute 30 zero columns and BLAS spends most of its time in call
 // overhead and packing.
 namespace guidedrl::dense {
-
-// The most columns the kernel takes (dense::gemm also sends it products of at most this many rows,
-// as their transposes).
-constexpr int64_t kNarrowMaxWidth = 2;
 
 // c[m, n] = op(a)[m, k] · op(b)[k, n] (+ c when `accumulate`) for n <= kNarrowMaxWidth,
 // row-major with leading dimensions (c column-major, c[j ldc + i], when transposed_c); op(x) is

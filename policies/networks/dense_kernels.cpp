@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "policies/networks/avx2_gemm.h"
 #include "policies/networks/avx512_gemm.h"
 #include "policies/networks/avx512_narrow_gemm.h"
 #include "policies/networks/avx512_rows.h"
@@ -16,36 +17,68 @@ namespace guidedrl::dense {
 
 namespace {
 
-bool use_avx512() {
-  static const bool chosen = [] {
+enum class Kernel { kAvx512, kAvx2, kBlas };
+
+Kernel kernel() {
+  static const Kernel chosen = [] {
     const char* value = std::getenv("GUIDEDRL_GEMM");
     const std::string request = value == nullptr ? "auto" : value;
-    if (request != "auto" && request != "blas") {
+    if (request == "blas") return Kernel::kBlas;
+    if (request == "avx2" && avx2_available()) return Kernel::kAvx2;
+    if (request != "auto") {
       throw InputError("environment variable GUIDEDRL_GEMM=\"" + request +
-                       "\": accepted are \"auto\" (AVX-512 where the CPU has it) and \"blas\"");
+                       "\": accepted are \"auto\" (AVX-512, else AVX2, where the CPU has it), " +
+                       (avx2_available() ? "\"avx2\" " : "") + "and \"blas\"");
     }
-    return request == "auto" && avx512_available();
+    return avx512_available() ? Kernel::kAvx512 : avx2_available() ? Kernel::kAvx2 : Kernel::kBlas;
   }();
   return chosen;
 }
 
+using Product = void (*)(bool, bool, int64_t, int64_t, int64_t, const float*, int64_t, const float*,
+                         int64_t, bool, float*, int64_t, const Epilogue&);
+using NarrowProduct = void (*)(bool, bool, int64_t, int64_t, int64_t, const float*, int64_t,
+                               const float*, int64_t, bool, float*, int64_t, bool);
+
+// The chosen kernel's products (null on BLAS).
+Product wide_product() {
+  return kernel() == Kernel::kAvx512 ? &avx512_sgemm
+         : kernel() == Kernel::kAvx2 ? &avx2_sgemm
+                                     : nullptr;
+}
+NarrowProduct narrow_product() {
+  return kernel() == Kernel::kAvx512 ? &avx512_narrow_sgemm
+         : kernel() == Kernel::kAvx2 ? &avx2_narrow_sgemm
+                                     : nullptr;
+}
+
 }  // namespace
 
-const char* gemm_kernel_name() { return use_avx512() ? "avx512" : "openblas"; }
+const char* gemm_kernel_name() {
+  switch (kernel()) {
+    case Kernel::kAvx512:
+      return "avx512";
+    case Kernel::kAvx2:
+      return "avx2";
+    case Kernel::kBlas:
+      break;
+  }
+  return "openblas";
+}
 
 void gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
           const float* b, int64_t ldb, bool accumulate, float* c, int64_t ldc) {
-  if (use_avx512()) {
+  if (const NarrowProduct narrow = narrow_product()) {
     if (n <= kNarrowMaxWidth) {
-      avx512_narrow_sgemm(trans_a, trans_b, m, n, k, a, lda, b, ldb, accumulate, c, ldc);
+      narrow(trans_a, trans_b, m, n, k, a, lda, b, ldb, accumulate, c, ldc, false);
       return;
     }
     if (m <= kNarrowMaxWidth) {  // as its transpose, cᵀ = op(b)ᵀ · op(a)ᵀ
-      avx512_narrow_sgemm(!trans_b, !trans_a, n, m, k, b, ldb, a, lda, accumulate, c, ldc, true);
+      narrow(!trans_b, !trans_a, n, m, k, b, ldb, a, lda, accumulate, c, ldc, true);
       return;
     }
     if (n > 16) {
-      avx512_sgemm(trans_a, trans_b, m, n, k, a, lda, b, ldb, accumulate, c, ldc);
+      wide_product()(trans_a, trans_b, m, n, k, a, lda, b, ldb, accumulate, c, ldc, {});
       return;
     }
   }
@@ -90,9 +123,9 @@ void add_bias_activate(float* y, int64_t rows, int64_t out, const float* b, bool
   }
 }
 
-// Whether a layer's product of `n` columns may run on the 32-wide AVX-512 kernel, which can fuse an
-// epilogue (the layers call it directly, bypassing gemm()'s narrow routes).
-bool fuses(int64_t n) { return n > 16 && use_avx512(); }
+// Whether a layer's product of `n` columns may run on the wide kernel, which can fuse an epilogue
+// (the layers call it directly, bypassing gemm()'s narrow routes).
+bool fuses(int64_t n) { return n > 16 && wide_product() != nullptr; }
 
 }  // namespace
 
@@ -106,7 +139,7 @@ void linear_forward(const float* x, int64_t rows, int64_t in, const float* w, co
                                                     : Kind::kBiasRelu;
     e.bias = b;
     e.slope = static_cast<float>(kLeakyReluSlope);
-    avx512_sgemm(false, true, rows, out, in, x, in, w, in, false, y, out, e);
+    wide_product()(false, true, rows, out, in, x, in, w, in, false, y, out, e);
     return;
   }
   gemm(false, true, rows, out, in, x, in, w, in, false, y, out);
@@ -138,6 +171,10 @@ void activation_backward(float* g, const float* y, int64_t rows, int64_t out, bo
 void row_sums_of_squares(const float* h, int64_t rows, int64_t width, float* out) {
   if (avx512_available()) {
     avx512_row_sums_of_squares(h, rows, width, out);
+    return;
+  }
+  if (avx2_available()) {
+    avx2_row_sums_of_squares(h, rows, width, out);
     return;
   }
   for (int64_t i = 0; i < rows; ++i) {
@@ -180,7 +217,7 @@ void input_gradient_through_activation(const float* g, int64_t rows, int64_t out
     e.y = y;
     e.ldy = in;
     e.slope = static_cast<float>(kLeakyReluSlope);
-    avx512_sgemm(false, false, rows, in, out, g, out, w, in, false, dx, in, e);
+    wide_product()(false, false, rows, in, out, g, out, w, in, false, dx, in, e);
     return;
   }
   input_gradient(g, rows, out, w, in, 0, in, dx);

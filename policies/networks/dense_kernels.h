@@ -10,20 +10,22 @@
 namespace guidedrl::dense {
 
 // The kernel behind gemm(), chosen once per process: "avx512" (avx512_gemm.h) where the CPU has
-// it, "openblas" (the BLAS LibTorch itself calls) otherwise or when the environment variable
-// GUIDEDRL_GEMM is "blas". Throws InputError for any other value than "auto" and "blas".
+// it, else "avx2" (avx2_gemm.h) where it has AVX2 and FMA, else "openblas" (the BLAS LibTorch
+// itself calls). The environment variable GUIDEDRL_GEMM picks one: "auto" (that choice), "avx2"
+// (where the CPU has it) or "blas"; any other value throws InputError.
 const char* gemm_kernel_name();
 
-// c[m, n] = op(a) · op(b) (+ c when `accumulate`), row-major; op(x) is xᵀ when trans_x. With the
-// AVX-512 kernel, products of at most two columns, or else of at most two rows, take its narrow
-// variant (avx512_narrow_gemm.h); the others of 3 to 16 columns stay on BLAS, which sums them in
-// an order of its own (the committed results carry it) and whose tiles suit them better than a
-// 32-wide one.
+// c[m, n] = op(a) · op(b) (+ c when `accumulate`), row-major; op(x) is xᵀ when trans_x. With
+// either hand-written kernel, products of at most two columns, or else of at most two rows, take
+// its narrow variant; the others of 3 to 16 columns stay on BLAS, which sums them in an order of
+// its own (the committed results carry it) and whose tiles suit them better than a wide one. The
+// two kernels sum every element in the same order, so their results are the same bit for bit.
 void gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
           const float* b, int64_t ldb, bool accumulate, float* c, int64_t ldc);
 
-// A layer: y[rows, out] = act(x[rows, in] · wᵀ + b) (`activate` false: bias only). Where the
-// AVX-512 product runs it, the bias and a piecewise-linear activation are applied as it stores y.
+// A layer: y[rows, out] = act(x[rows, in] · wᵀ + b) (`activate` false: bias only). Where a
+// hand-written product runs it, the bias and a piecewise-linear activation are applied as it
+// stores y.
 void linear_forward(const float* x, int64_t rows, int64_t in, const float* w, const float* b,
                     int64_t out, bool activate, Activation activation, float* y);
 // g ← g ⊙ act′ given the activation's output y, and db = Σ_rows g (unless db is null).

@@ -1,0 +1,220 @@
+#include "policies/networks/avx2_gemm.h"
+
+#include <ATen/Parallel.h>
+#include <immintrin.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <vector>
+
+#include "policies/networks/avx2_simd.h"
+
+namespace guidedrl::dense {
+
+namespace {
+
+// The register tile: 6 rows × 16 columns is 12 ymm accumulators, plus two for the packed row of
+// op(b) and one broadcast of op(a), of the 16 registers. A 6 × 256 block of op(a) and a 256 × 16
+// panel of op(b) fit a 32 KB L1 together.
+constexpr int64_t kTileRows = 6;
+constexpr int64_t kTileCols = 16;
+
+// panel[kk][j] = op(b)(k0 + kk, j0 + j), zero beyond the last column.
+GUIDEDRL_AVX2 void pack_b_panel(bool trans_b, const float* b, int64_t ldb, int64_t k0, int64_t kc,
+                                int64_t j0, int64_t cols, float* panel) {
+  if (!trans_b) {
+    const __m256i low = first_lanes8(cols), high = first_lanes8(cols - 8);
+    for (int64_t kk = 0; kk < kc; ++kk) {
+      const float* row = b + (k0 + kk) * ldb + j0;
+      if (cols == kTileCols) {
+        _mm256_storeu_ps(panel + kk * kTileCols, _mm256_loadu_ps(row));
+        _mm256_storeu_ps(panel + kk * kTileCols + 8, _mm256_loadu_ps(row + 8));
+        continue;
+      }
+      _mm256_storeu_ps(panel + kk * kTileCols, _mm256_maskload_ps(row, low));
+      _mm256_storeu_ps(panel + kk * kTileCols + 8,
+                       cols > 8 ? _mm256_maskload_ps(row + 8, high) : _mm256_setzero_ps());
+    }
+    return;
+  }
+  // op(b)(kk, j) = b[j ldb + kk]: the panel's columns are rows of b.
+  const float* first = b + j0 * ldb + k0;
+  transpose_rows8(first, ldb, cols, kc, panel, kTileCols, 8);
+  transpose_rows8(first + 8 * ldb, ldb, cols - 8, kc, panel + 8, kTileCols, 8);
+}
+
+// block[kk][r] = op(a)(i0 + r, k0 + kk), zero beyond the last row.
+GUIDEDRL_AVX2 void pack_a_block(bool trans_a, const float* a, int64_t lda, int64_t i0, int64_t rows,
+                                int64_t k0, int64_t kc, float* block) {
+  if (trans_a) {
+    // op(a)(r, kk) = a[kk lda + r]: the tile's rows are contiguous in a.
+    const __m256i valid = first_lanes8(rows);
+    for (int64_t kk = 0; kk < kc; ++kk) {
+      const __m256 values = _mm256_maskload_ps(a + (k0 + kk) * lda + i0, valid);
+      _mm256_storeu_ps(block + kk * kTileRows, values);  // spills as transpose_rows8 does
+    }
+    return;
+  }
+  transpose_rows8(a + i0 * lda + k0, lda, rows, kc, block, kTileRows, kTileRows);
+}
+
+// The lanes of a vector (all of them when `whole`: a masked load or store costs several times a
+// plain one on AMD's CPUs).
+GUIDEDRL_AVX2 inline __m256 load_lanes(const float* p, bool whole, __m256i lanes) {
+  return whole ? _mm256_loadu_ps(p) : _mm256_maskload_ps(p, lanes);
+}
+GUIDEDRL_AVX2 inline void store_lanes(float* p, bool whole, __m256i lanes, __m256 v) {
+  if (whole) {
+    _mm256_storeu_ps(p, v);
+  } else {
+    _mm256_maskstore_ps(p, lanes, v);
+  }
+}
+
+// The epilogue of one tile: `bias` and `y` point at its first column (and row).
+struct TileEpilogue {
+  Epilogue::Kind kind;
+  const float* bias;
+  const float* y;
+  int64_t ldy;
+  float slope;
+};
+
+// Eight elements of a row through the epilogue, with avx512_gemm.cpp's selects and operand orders
+// (max(0, z), max(z, 0)), so that the results are bitwise those of the scalar loops.
+GUIDEDRL_AVX2 inline __m256 finish(const TileEpilogue& e, __m256 value, __m256 bias, const float* y,
+                                   bool whole, __m256i lanes) {
+  using Kind = Epilogue::Kind;
+  const __m256 zero = _mm256_setzero_ps();
+  switch (e.kind) {
+    case Kind::kNone:
+      return value;
+    case Kind::kBias:
+      return _mm256_add_ps(value, bias);
+    case Kind::kBiasLeakyRelu: {
+      const __m256 z = _mm256_add_ps(value, bias);
+      return _mm256_add_ps(_mm256_max_ps(zero, z),
+                           _mm256_mul_ps(_mm256_set1_ps(e.slope), _mm256_min_ps(zero, z)));
+    }
+    case Kind::kBiasRelu:
+      return _mm256_max_ps(_mm256_add_ps(value, bias), zero);
+    case Kind::kLeakyReluDerivative: {
+      const __m256 positive = _mm256_cmp_ps(load_lanes(y, whole, lanes), zero, _CMP_GT_OQ);
+      return _mm256_mul_ps(
+          value, _mm256_blendv_ps(_mm256_set1_ps(e.slope), _mm256_set1_ps(1.0f), positive));
+    }
+    case Kind::kReluDerivative: {
+      const __m256 positive = _mm256_cmp_ps(load_lanes(y, whole, lanes), zero, _CMP_GT_OQ);
+      return _mm256_and_ps(positive, value);
+    }
+  }
+  return value;
+}
+
+// c[rows, cols] (+)= block · panel over kc, through the
+// epilogue when there is one; the loops over the tile are unrolled so that the accumulators stay
+// in registers.
+GUIDEDRL_AVX2 void multiply_tile(int64_t kc, const float* block, const float* panel, float* c,
+                                 int64_t ldc, int64_t rows, int64_t cols, bool accumulate,
+                                 const TileEpilogue* epilogue) {
+  __m256 low[kTileRows], high[kTileRows];
+#pragma GCC unroll 6
+  for (int r = 0; r < kTileRows; ++r) low[r] = high[r] = _mm256_setzero_ps();
+  for (int64_t kk = 0; kk < kc; ++kk) {
+    const __m256 b_low = _mm256_loadu_ps(panel), b_high = _mm256_loadu_ps(panel + 8);
+#pragma GCC unroll 6
+    for (int r = 0; r < kTileRows; ++r) {
+      const __m256 a = _mm256_broadcast_ss(block + r);
+      low[r] = _mm256_fmadd_ps(a, b_low, low[r]);
+      high[r] = _mm256_fmadd_ps(a, b_high, high[r]);
+    }
+    block += kTileRows;
+    panel += kTileCols;
+  }
+  const bool whole = cols == kTileCols;
+  const __m256i low_lanes = first_lanes8(cols), high_lanes = first_lanes8(cols - 8);
+  const bool biased = epilogue != nullptr && epilogue->bias != nullptr;
+  const __m256 bias_low =
+      biased ? load_lanes(epilogue->bias, whole, low_lanes) : _mm256_setzero_ps();
+  const __m256 bias_high =
+      biased && cols > 8 ? load_lanes(epilogue->bias + 8, whole, high_lanes) : _mm256_setzero_ps();
+#pragma GCC unroll 6
+  for (int r = 0; r < kTileRows; ++r) {
+    if (r >= rows) break;
+    float* row = c + r * ldc;
+    if (accumulate) {  // the earlier depth blocks' sums, or c itself
+      low[r] = _mm256_add_ps(low[r], load_lanes(row, whole, low_lanes));
+      if (cols > 8) high[r] = _mm256_add_ps(high[r], load_lanes(row + 8, whole, high_lanes));
+    }
+    if (epilogue != nullptr) {
+      const float* y = epilogue->y == nullptr ? nullptr : epilogue->y + r * epilogue->ldy;
+      low[r] = finish(*epilogue, low[r], bias_low, y, whole, low_lanes);
+      if (cols > 8) {
+        high[r] = finish(*epilogue, high[r], bias_high, y == nullptr ? nullptr : y + 8, whole,
+                         high_lanes);
+      }
+    }
+    store_lanes(row, whole, low_lanes, low[r]);
+    if (cols > 8) store_lanes(row + 8, whole, high_lanes, high[r]);
+  }
+}
+
+}  // namespace
+
+bool avx2_available() { return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"); }
+
+void avx2_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a,
+                int64_t lda, const float* b, int64_t ldb, bool accumulate, float* c, int64_t ldc,
+                const Epilogue& epilogue) {
+  if (accumulate && epilogue.kind != Epilogue::Kind::kNone) {
+    throw std::logic_error("avx2_sgemm: an epilogue needs a product that does not accumulate");
+  }
+  if (m == 0 || n == 0) return;
+  if (k == 0) {
+    if (!accumulate) {
+      for (int64_t i = 0; i < m; ++i) std::fill(c + i * ldc, c + i * ldc + n, 0.0f);
+    }
+    return;
+  }
+  const int64_t panels = (n + kTileCols - 1) / kTileCols;
+  const int64_t blocks = (m + kTileRows - 1) / kTileRows;
+  // Grown once to the largest product; the passes call this thousands of times per second.
+  thread_local std::vector<float> packed_b_buffer;
+  packed_b_buffer.resize(
+      std::max<size_t>(packed_b_buffer.size(), panels * kDepthBlock * kTileCols));
+  // The workers see the caller's buffer through this pointer (a thread_local is per thread).
+  float* const packed_b = packed_b_buffer.data();
+  // Row blocks of about a megaflop per thread: below that, waking a thread costs more.
+  const int64_t grain = std::max<int64_t>(1, 500'000 / (kTileRows * n * std::min(k, kDepthBlock)));
+  // Every panel of op(b) is packed, also an untransposed b's: read in place, its rows 1 KB apart
+  // fall into a few of the L1 sets and evict each other (a 256³ product at 0.72 of BLAS's speed
+  // instead of 0.83).
+  for (int64_t k0 = 0; k0 < k; k0 += kDepthBlock) {
+    const int64_t kc = std::min(kDepthBlock, k - k0);
+    for (int64_t p = 0; p < panels; ++p) {
+      pack_b_panel(trans_b, b, ldb, k0, kc, p * kTileCols, std::min(kTileCols, n - p * kTileCols),
+                   packed_b + p * kc * kTileCols);
+    }
+    const bool add = accumulate || k0 > 0;
+    const bool finishing = k0 + kc == k && epilogue.kind != Epilogue::Kind::kNone;
+    at::parallel_for(0, blocks, grain, [&](int64_t first, int64_t last) {
+      // Two floats more: the packing stores whole vectors of 8 (transpose_rows8).
+      thread_local std::vector<float> packed_a(kDepthBlock * kTileRows + 8 - kTileRows);
+      for (int64_t block = first; block < last; ++block) {
+        const int64_t i0 = block * kTileRows, rows = std::min(kTileRows, m - i0);
+        pack_a_block(trans_a, a, lda, i0, rows, k0, kc, packed_a.data());
+        for (int64_t p = 0; p < panels; ++p) {
+          const int64_t j0 = p * kTileCols;
+          const TileEpilogue tile{
+              epilogue.kind, epilogue.bias == nullptr ? nullptr : epilogue.bias + j0,
+              epilogue.y == nullptr ? nullptr : epilogue.y + i0 * epilogue.ldy + j0, epilogue.ldy,
+              epilogue.slope};
+          multiply_tile(kc, packed_a.data(), packed_b + p * kc * kTileCols, c + i0 * ldc + j0, ldc,
+                        rows, std::min(kTileCols, n - j0), add, finishing ? &tile : nullptr);
+        }
+      }
+    });
+  }
+}
+
+}  // namespace guidedrl::dense
