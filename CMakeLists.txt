@@ -46,9 +46,10 @@ guidedrl_library(guidedrl_policies policies)
 set_source_files_properties(policies/networks/dense_kernels.cpp PROPERTIES COMPILE_OPTIONS
                             -fno-trapping-math)
 # at::parallel_for splits the AVX-512 and AVX2 products over `guidedrl --threads` only where they
-# are compiled with OpenMP, LibTorch's own thread pool (libgomp). GCC 12's AVX-512 shuffle intrinsics warn
-# about their own undefined pass-through operand (GCC bug 105593). The epilogues must round as
-# the separate loops do, which GCC's default contraction of a * b + c into an FMA would not.
+# are compiled with OpenMP, LibTorch's own thread pool (libgomp). GCC 12's AVX-512 shuffle
+# intrinsics warn about their own undefined pass-through operand (GCC bug 105593). The epilogues
+# must round as the separate loops do, which GCC's default contraction of a * b + c into an FMA
+# would not.
 set_source_files_properties(policies/networks/avx512_gemm.cpp policies/networks/avx2_gemm.cpp
                             PROPERTIES COMPILE_OPTIONS
                             "${OpenMP_CXX_FLAGS};-Wno-maybe-uninitialized;-ffp-contract=off")

@@ -11,7 +11,8 @@ timed update), warmup then N timed updates (median), and 20 x 1000 batch-1 stoch
 (median per call, numpy float32 in, numpy out). It also times the deterministic action and the
 256^3 GEMM rate (same method as the C++ bench). Both sides start from the same OpenBLAS, pinned
 by the environment to its AVX2 kernels; the C++ passes use their own AVX-512 product where the
-CPU has it (cpp_gemm_kernel; GUIDEDRL_GEMM=blas in the environment puts them on OpenBLAS too).
+CPU has it, else their AVX2 one (cpp_gemm_kernel; GUIDEDRL_GEMM=blas in the environment puts them
+on OpenBLAS too).
 
 One detail follows the C++ rather than the shortest Python: LAC's actor step runs the actor once
 on [s; s'] and the critic once on [(s', ã'); (s, a)], so both sides do the same matrix products.

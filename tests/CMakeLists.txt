@@ -28,10 +28,17 @@ foreach(name network_pass_test agent_reference_test)
   catch_discover_tests(${name} TEST_PREFIX "openblas: " EXTRA_ARGS --name openblas
                        PROPERTIES TIMEOUT 300 ENVIRONMENT GUIDEDRL_GEMM=blas)
 endforeach()
-foreach(name gemm_test network_pass_test agent_reference_test)
-  catch_discover_tests(${name} TEST_PREFIX "avx2: " EXTRA_ARGS --name avx2
-                       PROPERTIES TIMEOUT 300 ENVIRONMENT GUIDEDRL_GEMM=avx2)
-endforeach()
+# Only where the configuring machine has AVX2 and FMA (elsewhere GUIDEDRL_GEMM=avx2 is refused).
+set(cpu_flags "")
+if(EXISTS /proc/cpuinfo)
+  file(STRINGS /proc/cpuinfo cpu_flags REGEX "^flags" LIMIT_COUNT 1)
+endif()
+if(cpu_flags MATCHES " avx2( |$)" AND cpu_flags MATCHES " fma( |$)")
+  foreach(name gemm_test network_pass_test agent_reference_test)
+    catch_discover_tests(${name} TEST_PREFIX "avx2: " EXTRA_ARGS --name avx2
+                         PROPERTIES TIMEOUT 300 ENVIRONMENT GUIDEDRL_GEMM=avx2)
+  endforeach()
+endif()
 
 # Opt-in: `guidedrl sweep --executor slurm --submit` on a throwaway single-node Slurm
 # (scripts/slurm_local.sh; GUIDEDRL_SLURM=1 scripts/setup.sh installs it). Skips without slurmctld.

@@ -9,10 +9,13 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
 #include "policies/networks/avx2_gemm.h"
+#include "policies/networks/avx2_narrow_gemm.h"
 #include "policies/networks/avx512_gemm.h"
 #include "policies/networks/avx512_narrow_gemm.h"
 #include "policies/networks/dense_kernels.h"
@@ -49,7 +52,7 @@ struct Problem {
     std::normal_distribution<float> normal;
     a.resize((ta ? k : m) * lda);
     b.resize((tb ? n : k) * ldb);
-    c.resize(m * ldc);
+    c.resize((m + 1) * ldc);  // a guard row after the last
     for (auto* v : {&a, &b, &c})
       for (float& x : *v) x = normal(engine);
   }
@@ -57,10 +60,13 @@ struct Problem {
   double op_b(int64_t p, int64_t j) const { return trans_b ? b[j * ldb + p] : b[p * ldb + j]; }
 
   // The worst |computed - exact| over c in units of |c| + Σ_p |op(a) op(b)| (float rounding of a
-  // k-term sum stays well below k · 2⁻²⁴ of that), and whether c's padding columns are untouched.
+  // k-term sum stays well below k · 2⁻²⁴ of that), and whether c's padding columns and the guard
+  // row after it are untouched.
   std::pair<double, bool> error(const std::vector<float>& computed, bool accumulate) const {
     double worst = 0.0;
     bool padding_kept = true;
+    for (int64_t j = 0; j < ldc; ++j)
+      padding_kept = padding_kept && computed[m * ldc + j] == c[m * ldc + j];
     for (int64_t i = 0; i < m; ++i) {
       for (int64_t j = 0; j < ldc; ++j) {
         const float got = computed[i * ldc + j];
@@ -88,6 +94,11 @@ std::vector<float> run(Product product, const Problem& p, bool accumulate) {
   product(p.trans_a, p.trans_b, p.m, p.n, p.k, p.a.data(), p.lda, p.b.data(), p.ldb, accumulate,
           c.data(), p.ldc);
   return c;
+}
+
+// Whether two vectors hold the same bits: == would take -0 for 0, and never NaN for NaN.
+bool same_bits(const std::vector<float>& x, const std::vector<float>& y) {
+  return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0;
 }
 
 // Shapes of the passes (batch 256 or 512, widths 256, the critic's 17 inputs) and ragged ones
@@ -182,7 +193,7 @@ TEST_CASE("each hand-written product matches the reference and does not depend o
       const std::vector<float> one = run(kernel.wide, p, true);
       at::set_num_threads(2);
       const std::vector<float> two = run(kernel.wide, p, true);
-      CHECK(one == two);
+      CHECK(same_bits(one, two));
       CHECK(one != p.c);
     }
   }
@@ -200,7 +211,7 @@ TEST_CASE("the AVX-512 and AVX2 products sum in one documented order, so they ag
           INFO("kernel " << kernel.name << " m " << p.m << " n " << p.n << " k " << p.k
                          << " trans_a " << p.trans_a << " trans_b " << p.trans_b << " accumulate "
                          << accumulate);
-          CHECK(run(kernel.wide, p, accumulate) == ordered_sums(p, accumulate));
+          CHECK(same_bits(run(kernel.wide, p, accumulate), ordered_sums(p, accumulate)));
         }
       }
     }
@@ -225,13 +236,13 @@ TEST_CASE("each narrow product sums as its wide product, bit for bit, also as a 
           std::vector<float> narrow = direct.c;
           kernel.narrow(ta, tb, direct.m, direct.n, direct.k, direct.a.data(), direct.lda,
                         direct.b.data(), direct.ldb, accumulate, narrow.data(), direct.ldc, false);
-          CHECK(narrow == run(kernel.wide, direct, accumulate));
+          CHECK(same_bits(narrow, run(kernel.wide, direct, accumulate)));
           // c[n, m] = op(a) op(b) computed as cᵀ = op(b)ᵀ op(a)ᵀ.
           const Problem wide(ta, tb, shape[1], shape[0], shape[2], seed++);
           std::vector<float> transposed = wide.c;
           kernel.narrow(!tb, !ta, wide.n, wide.m, wide.k, wide.b.data(), wide.ldb, wide.a.data(),
                         wide.lda, accumulate, transposed.data(), wide.ldc, true);
-          CHECK(transposed == run(kernel.wide, wide, accumulate));
+          CHECK(same_bits(transposed, run(kernel.wide, wide, accumulate)));
         }
       }
     }
@@ -298,35 +309,63 @@ float derivative(float g, float y, Activation activation) {
 
 TEST_CASE("a layer's fused bias, activation and activation derivative equal the separate loops") {
   INFO("kernel " << gemm_kernel_name());
-  // 300 inputs: two depth blocks, so the epilogue also follows an accumulated block.
-  const int64_t rows = 37, in = 300, out = 45;
-  const std::vector<float> x = normal_values(rows * in, 1), w = normal_values(out * in, 2);
-  const std::vector<float> b = normal_values(out, 3), g = normal_values(rows * out, 4);
-  for (const Activation activation :
-       {Activation::kLeakyRelu, Activation::kRelu, Activation::kTanh}) {
-    INFO("activation " << static_cast<int>(activation));
-    for (const bool activated : {true, false}) {
-      std::vector<float> fused(rows * out), separate(rows * out);
-      linear_forward(x.data(), rows, in, w.data(), b.data(), out, activated, activation,
-                     fused.data());
-      gemm(false, true, rows, out, in, x.data(), in, w.data(), in, false, separate.data(), out);
-      for (int64_t i = 0; i < rows * out; ++i) {
-        const float z = separate[i] + b[i % out];
-        separate[i] = activated ? activate(z, activation) : z;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const int64_t rows = 37;
+  // 300 inputs: two depth blocks, so the epilogue also follows an accumulated block. 45, 40 and
+  // 20 columns end on tiles more than half a vector wide, exactly one, and less.
+  for (const auto& [in, out] :
+       std::vector<std::pair<int64_t, int64_t>>{{300, 45}, {24, 40}, {40, 20}}) {
+    INFO("in " << in << " out " << out);
+    std::vector<float> x = normal_values(rows * in, 1), w = normal_values(out * in, 2);
+    const std::vector<float> b = normal_values(out, 3);
+    std::vector<float> g = normal_values(rows * out, 4);
+    // A NaN in the input's first row and in the gradient, where the selects' operand orders show,
+    // and a signed zero, which == would not tell from 0.
+    x[0] = nan;
+    x[in + 1] = -0.0f;
+    g[out + 2] = nan;
+    for (const Activation activation :
+         {Activation::kLeakyRelu, Activation::kRelu, Activation::kTanh}) {
+      INFO("activation " << static_cast<int>(activation));
+      for (const bool activated : {true, false}) {
+        std::vector<float> fused(rows * out), separate(rows * out);
+        linear_forward(x.data(), rows, in, w.data(), b.data(), out, activated, activation,
+                       fused.data());
+        gemm(false, true, rows, out, in, x.data(), in, w.data(), in, false, separate.data(), out);
+        for (int64_t i = 0; i < rows * out; ++i) {
+          const float z = separate[i] + b[i % out];
+          separate[i] = activated ? activate(z, activation) : z;
+        }
+        CHECK(same_bits(fused, separate));
       }
-      CHECK(fused == separate);
+      // The gradient into the input of a layer fed by activated y [rows, in].
+      std::vector<float> y(rows * in);
+      for (int64_t i = 0; i < rows * in; ++i) y[i] = activate(x[i], activation);
+      std::vector<float> fused(rows * in), separate(rows * in);
+      input_gradient_through_activation(g.data(), rows, out, w.data(), in, y.data(), activation,
+                                        fused.data());
+      input_gradient(g.data(), rows, out, w.data(), in, 0, in, separate.data());
+      for (int64_t i = 0; i < rows * in; ++i)
+        separate[i] = derivative(separate[i], y[i], activation);
+      CHECK(same_bits(fused, separate));
+      const auto zeros = std::count(fused.begin(), fused.end(), 0.0f);
+      if (activation == Activation::kRelu) CHECK(zeros > rows * in / 4);  // the mask did apply
     }
-    // The gradient into the 300-wide input of a layer fed by activated y [rows, in].
-    std::vector<float> y(rows * in);
-    for (int64_t i = 0; i < rows * in; ++i) y[i] = activate(x[i], activation);
-    std::vector<float> fused(rows * in), separate(rows * in);
-    input_gradient_through_activation(g.data(), rows, out, w.data(), in, y.data(), activation,
-                                      fused.data());
-    input_gradient(g.data(), rows, out, w.data(), in, 0, in, separate.data());
-    for (int64_t i = 0; i < rows * in; ++i) separate[i] = derivative(separate[i], y[i], activation);
-    CHECK(fused == separate);
-    const auto zeros = std::count(fused.begin(), fused.end(), 0.0f);
-    if (activation == Activation::kRelu) CHECK(zeros > rows * in / 4);  // the mask did apply
+  }
+}
+
+TEST_CASE("a layer without inputs is its activated bias") {
+  if (std::string(gemm_kernel_name()) == "openblas") {
+    WARN("skipped: BLAS refuses a product without depth (dense::gemm uses OpenBLAS here)");
+    return;
+  }
+  const int64_t rows = 7, out = 40;
+  const std::vector<float> b = normal_values(out, 5);
+  std::vector<float> y(rows * out, 9.0f);
+  linear_forward(nullptr, rows, 0, nullptr, b.data(), out, true, Activation::kLeakyRelu, y.data());
+  for (int64_t i = 0; i < rows * out; ++i) {
+    INFO("element " << i);
+    CHECK(y[i] == activate(b[i % out], Activation::kLeakyRelu));
   }
 }
 

@@ -133,7 +133,9 @@ TEST_CASE("GUIDEDRL_GEMM picks the product kernel, and a bad value fails before 
   CHECK(bad.err.find("\"blas\"") != std::string::npos);
   // The chosen kernel is what `bench update` reports.
   for (const std::string kernel : {"blas", "avx2"}) {
-    if (kernel == "avx2" && !__builtin_cpu_supports("avx2")) continue;
+    if (kernel == "avx2" && !(__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))) {
+      continue;
+    }
     const CommandResult r =
         run_guidedrl("bench update --updates 2 --warmup 0", "GUIDEDRL_GEMM=" + kernel);
     INFO(r.err);

@@ -40,7 +40,12 @@ GUIDEDRL_AVX2 void pack_b_panel(bool trans_b, const float* b, int64_t ldb, int64
   // op(b)(kk, j) = b[j ldb + kk]: the panel's columns are rows of b.
   const float* first = b + j0 * ldb + k0;
   transpose_rows8(first, ldb, cols, kc, panel, kTileCols, 8);
-  transpose_rows8(first + 8 * ldb, ldb, cols - 8, kc, panel + 8, kTileCols, 8);
+  if (cols > 8) {
+    transpose_rows8(first + 8 * ldb, ldb, cols - 8, kc, panel + 8, kTileCols, 8);
+    return;
+  }
+  for (int64_t kk = 0; kk < kc; ++kk)
+    _mm256_storeu_ps(panel + kk * kTileCols + 8, _mm256_setzero_ps());
 }
 
 // block[kk][r] = op(a)(i0 + r, k0 + kk), zero beyond the last row.
@@ -111,9 +116,8 @@ GUIDEDRL_AVX2 inline __m256 finish(const TileEpilogue& e, __m256 value, __m256 b
   return value;
 }
 
-// c[rows, cols] (+)= block · panel over kc, through the
-// epilogue when there is one; the loops over the tile are unrolled so that the accumulators stay
-// in registers.
+// c[rows, cols] (+)= block · panel over kc, through the epilogue when there is one; the loops
+// over the tile are unrolled so that the accumulators stay in registers.
 GUIDEDRL_AVX2 void multiply_tile(int64_t kc, const float* block, const float* panel, float* c,
                                  int64_t ldc, int64_t rows, int64_t cols, bool accumulate,
                                  const TileEpilogue* epilogue) {

@@ -1,10 +1,10 @@
-// avx2_narrow_sgemm: avx512_narrow_gemm.cpp's blocking with vectors of 8 rows.
+#include "policies/networks/avx2_narrow_gemm.h"
+
 #include <immintrin.h>
 
 #include <algorithm>
 #include <stdexcept>
 
-#include "policies/networks/avx2_gemm.h"
 #include "policies/networks/avx2_simd.h"
 
 namespace guidedrl::dense {

@@ -1,7 +1,7 @@
-// avx2_row_sums_of_squares: avx512_rows.cpp's transposed sums with blocks of 8 × 8.
+#include "policies/networks/avx2_rows.h"
+
 #include <immintrin.h>
 
-#include "policies/networks/avx2_gemm.h"
 #include "policies/networks/avx2_simd.h"
 
 namespace guidedrl::dense {

@@ -9,6 +9,8 @@
 
 #include "core/error.h"
 #include "policies/networks/avx2_gemm.h"
+#include "policies/networks/avx2_narrow_gemm.h"
+#include "policies/networks/avx2_rows.h"
 #include "policies/networks/avx512_gemm.h"
 #include "policies/networks/avx512_narrow_gemm.h"
 #include "policies/networks/avx512_rows.h"
@@ -24,11 +26,18 @@ Kernel kernel() {
     const char* value = std::getenv("GUIDEDRL_GEMM");
     const std::string request = value == nullptr ? "auto" : value;
     if (request == "blas") return Kernel::kBlas;
-    if (request == "avx2" && avx2_available()) return Kernel::kAvx2;
+    if (request == "avx2") {
+      if (!avx2_available()) {
+        throw InputError(
+            "environment variable GUIDEDRL_GEMM=\"avx2\": this CPU lacks AVX2 or FMA; "
+            "accepted here are \"auto\" and \"blas\"");
+      }
+      return Kernel::kAvx2;
+    }
     if (request != "auto") {
       throw InputError("environment variable GUIDEDRL_GEMM=\"" + request +
-                       "\": accepted are \"auto\" (AVX-512, else AVX2, where the CPU has it), " +
-                       (avx2_available() ? "\"avx2\" " : "") + "and \"blas\"");
+                       "\": accepted are \"auto\" (AVX-512, else AVX2, where the CPU has it), "
+                       "\"avx2\" and \"blas\"");
     }
     return avx512_available() ? Kernel::kAvx512 : avx2_available() ? Kernel::kAvx2 : Kernel::kBlas;
   }();
@@ -132,7 +141,9 @@ bool fuses(int64_t n) { return n > 16 && wide_product() != nullptr; }
 void linear_forward(const float* x, int64_t rows, int64_t in, const float* w, const float* b,
                     int64_t out, bool activate, Activation activation, float* y) {
   using Kind = Epilogue::Kind;
-  if (fuses(out) && (!activate || activation != Activation::kTanh)) {
+  // An empty depth goes to the separate loops: the hand-written products write its zeros and
+  // return before any epilogue.
+  if (fuses(out) && in > 0 && (!activate || activation != Activation::kTanh)) {
     Epilogue e;
     e.kind = !activate                              ? Kind::kBias
              : activation == Activation::kLeakyRelu ? Kind::kBiasLeakyRelu
@@ -210,7 +221,7 @@ void input_gradient(const float* g, int64_t rows, int64_t out, const float* w, i
 void input_gradient_through_activation(const float* g, int64_t rows, int64_t out, const float* w,
                                        int64_t in, const float* y, Activation activation,
                                        float* dx) {
-  if (fuses(in) && activation != Activation::kTanh) {
+  if (fuses(in) && out > 0 && activation != Activation::kTanh) {
     Epilogue e;
     e.kind = activation == Activation::kLeakyRelu ? Epilogue::Kind::kLeakyReluDerivative
                                                   : Epilogue::Kind::kReluDerivative;
