@@ -50,9 +50,14 @@ set_source_files_properties(policies/networks/dense_kernels.cpp PROPERTIES COMPI
 # intrinsics warn about their own undefined pass-through operand (GCC bug 105593). The epilogues
 # must round as the separate loops do, which GCC's default contraction of a * b + c into an FMA
 # would not.
-set_source_files_properties(policies/networks/avx512_gemm.cpp policies/networks/avx2_gemm.cpp
-                            PROPERTIES COMPILE_OPTIONS
-                            "${OpenMP_CXX_FLAGS};-Wno-maybe-uninitialized;-ffp-contract=off")
+set(product_options "${OpenMP_CXX_FLAGS};-Wno-maybe-uninitialized;-ffp-contract=off")
+set_source_files_properties(policies/networks/avx512_gemm.cpp PROPERTIES COMPILE_OPTIONS
+                            "${product_options}")
+# Every loop of the AVX2 product starts on a 64-byte line, so that its tile's inner loop (about
+# 120 bytes) does: where GCC happened to place it, the same loop measured up to 9 % slower in
+# some builds (Zen 3; the AVX-512 kernel was not measured).
+set_source_files_properties(policies/networks/avx2_gemm.cpp PROPERTIES COMPILE_OPTIONS
+                            "${product_options};-falign-loops=64")
 set_source_files_properties(policies/networks/avx512_rows.cpp
                             policies/networks/avx512_narrow_gemm.cpp
                             policies/networks/avx2_rows.cpp policies/networks/avx2_narrow_gemm.cpp

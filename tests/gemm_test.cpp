@@ -42,11 +42,12 @@ struct Problem {
   int64_t m, n, k, lda, ldb, ldc;
   std::vector<float> a, b, c;
 
-  Problem(bool ta, bool tb, int64_t m_, int64_t n_, int64_t k_, unsigned seed)
+  // With `padded`, leading dimensions wider than the matrices, as for the passes' column slices;
+  // without, a and b end at their last element, so that a read past them has nothing to hit.
+  Problem(bool ta, bool tb, int64_t m_, int64_t n_, int64_t k_, unsigned seed, bool padded = true)
       : trans_a(ta), trans_b(tb), m(m_), n(n_), k(k_) {
-    // Leading dimensions wider than the matrices, as for the passes' column slices.
-    lda = (ta ? m : k) + 3;
-    ldb = (tb ? k : n) + 5;
+    lda = (ta ? m : k) + (padded ? 3 : 0);
+    ldb = (tb ? k : n) + (padded ? 5 : 0);
     ldc = n + 2;
     std::mt19937 engine(seed);
     std::normal_distribution<float> normal;
@@ -106,16 +107,18 @@ bool same_bits(const std::vector<float>& x, const std::vector<float>& y) {
 const std::vector<std::vector<int64_t>> kShapes = {
     {256, 256, 256}, {512, 256, 17}, {256, 17, 512}, {2, 256, 512}, {37, 45, 300},
     {13, 33, 19},    {1, 17, 1},     {29, 61, 600},  {12, 32, 16},  {5, 100, 257},
-    {512, 2, 256},   {256, 1, 256},  {70, 2, 600},   {1, 1, 5},     {2, 12, 40}};
+    {512, 2, 256},   {256, 1, 256},  {70, 2, 600},   {1, 1, 5},     {2, 12, 40},
+    {9, 24, 300},    {15, 40, 20}};
 
 void check_against_reference(Product product) {
   unsigned seed = 1;
   for (const auto& shape : kShapes) {
-    for (int t = 0; t < 4; ++t) {
+    for (int t = 0; t < 8; ++t) {
       for (const bool accumulate : {false, true}) {
-        const Problem p(t & 1, t & 2, shape[0], shape[1], shape[2], seed++);
+        const Problem p(t & 1, t & 2, shape[0], shape[1], shape[2], seed++, !(t & 4));
         INFO("m " << p.m << " n " << p.n << " k " << p.k << " trans_a " << p.trans_a << " trans_b "
-                  << p.trans_b << " accumulate " << accumulate);
+                  << p.trans_b << " lda " << p.lda << " ldb " << p.ldb << " accumulate "
+                  << accumulate);
         const auto [worst, padding_kept] = p.error(run(product, p, accumulate), accumulate);
         CHECK(worst < 2e-6);
         CHECK(padding_kept);

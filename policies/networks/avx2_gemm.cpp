@@ -19,25 +19,34 @@ namespace {
 constexpr int64_t kTileRows = 6;
 constexpr int64_t kTileCols = 16;
 
-// panel[kk][j] = op(b)(k0 + kk, j0 + j), zero beyond the last column.
-GUIDEDRL_AVX2 void pack_b_panel(bool trans_b, const float* b, int64_t ldb, int64_t k0, int64_t kc,
-                                int64_t j0, int64_t cols, float* panel) {
-  if (!trans_b) {
-    const __m256i low = first_lanes8(cols), high = first_lanes8(cols - 8);
-    for (int64_t kk = 0; kk < kc; ++kk) {
-      const float* row = b + (k0 + kk) * ldb + j0;
-      if (cols == kTileCols) {
-        _mm256_storeu_ps(panel + kk * kTileCols, _mm256_loadu_ps(row));
-        _mm256_storeu_ps(panel + kk * kTileCols + 8, _mm256_loadu_ps(row + 8));
-        continue;
-      }
-      _mm256_storeu_ps(panel + kk * kTileCols, _mm256_maskload_ps(row, low));
-      _mm256_storeu_ps(panel + kk * kTileCols + 8,
-                       cols > 8 ? _mm256_maskload_ps(row + 8, high) : _mm256_setzero_ps());
+// packed[p][kk][j] = b(k0 + kk, 16 p + j) of an untransposed b, zero beyond its n columns, for
+// every panel p at once, row by row of b: the reads run along b's rows, which the hardware
+// prefetches from L3, where an update's operands mostly are (panel by panel, 2-5 % slower).
+GUIDEDRL_AVX2 void pack_b_rows(const float* b, int64_t ldb, int64_t k0, int64_t kc, int64_t n,
+                               float* packed) {
+  const int64_t whole = n / kTileCols, rest = n % kTileCols;
+  const __m256i low = first_lanes8(rest), high = first_lanes8(rest - 8);
+  for (int64_t kk = 0; kk < kc; ++kk) {
+    const float* row = b + (k0 + kk) * ldb;
+    for (int64_t p = 0; p < whole; ++p) {
+      float* out = packed + (p * kc + kk) * kTileCols;
+      _mm256_storeu_ps(out, _mm256_loadu_ps(row + p * kTileCols));
+      _mm256_storeu_ps(out + 8, _mm256_loadu_ps(row + p * kTileCols + 8));
     }
-    return;
+    if (rest > 0) {
+      float* out = packed + (whole * kc + kk) * kTileCols;
+      const float* tail = row + whole * kTileCols;
+      _mm256_storeu_ps(out, _mm256_maskload_ps(tail, low));
+      _mm256_storeu_ps(out + 8,
+                       rest > 8 ? _mm256_maskload_ps(tail + 8, high) : _mm256_setzero_ps());
+    }
   }
-  // op(b)(kk, j) = b[j ldb + kk]: the panel's columns are rows of b.
+}
+
+// panel[kk][j] = op(b)(k0 + kk, j0 + j) = b[(j0 + j) ldb + k0 + kk] of a transposed b, zero beyond
+// the last column: the panel's columns are rows of b.
+GUIDEDRL_AVX2 void pack_transposed_b_panel(const float* b, int64_t ldb, int64_t k0, int64_t kc,
+                                           int64_t j0, int64_t cols, float* panel) {
   const float* first = b + j0 * ldb + k0;
   transpose_rows8(first, ldb, cols, kc, panel, kTileCols, 8);
   if (cols > 8) {
@@ -48,19 +57,16 @@ GUIDEDRL_AVX2 void pack_b_panel(bool trans_b, const float* b, int64_t ldb, int64
     _mm256_storeu_ps(panel + kk * kTileCols + 8, _mm256_setzero_ps());
 }
 
-// block[kk][r] = op(a)(i0 + r, k0 + kk), zero beyond the last row.
-GUIDEDRL_AVX2 void pack_a_block(bool trans_a, const float* a, int64_t lda, int64_t i0, int64_t rows,
-                                int64_t k0, int64_t kc, float* block) {
-  if (trans_a) {
-    // op(a)(r, kk) = a[kk lda + r]: the tile's rows are contiguous in a.
-    const __m256i valid = first_lanes8(rows);
-    for (int64_t kk = 0; kk < kc; ++kk) {
-      const __m256 values = _mm256_maskload_ps(a + (k0 + kk) * lda + i0, valid);
-      _mm256_storeu_ps(block + kk * kTileRows, values);  // spills as transpose_rows8 does
-    }
-    return;
+// block[kk][r] = op(a)(i0 + r, k0 + kk) = a[(k0 + kk) lda + i0 + r] of a transposed a, zero
+// beyond the last row. Read in place instead, the tile's successive kk would be a's rows, 4 lda
+// bytes apart, which fall into a few of the L1 sets (as an untransposed b's would).
+GUIDEDRL_AVX2 void pack_a_block(const float* a, int64_t lda, int64_t i0, int64_t rows, int64_t k0,
+                                int64_t kc, float* block) {
+  const __m256i valid = first_lanes8(rows);
+  for (int64_t kk = 0; kk < kc; ++kk) {
+    const __m256 values = _mm256_maskload_ps(a + (k0 + kk) * lda + i0, valid);
+    _mm256_storeu_ps(block + kk * kTileRows, values);  // two floats of spill, overwritten next
   }
-  transpose_rows8(a + i0 * lda + k0, lda, rows, kc, block, kTileRows, kTileRows);
 }
 
 // The lanes of a vector (all of them when `whole`: a masked load or store costs several times a
@@ -116,9 +122,39 @@ GUIDEDRL_AVX2 inline __m256 finish(const TileEpilogue& e, __m256 value, __m256 b
   return value;
 }
 
-// c[rows, cols] (+)= block · panel over kc, through the epilogue when there is one; the loops
-// over the tile are unrolled so that the accumulators stay in registers.
-GUIDEDRL_AVX2 void multiply_tile(int64_t kc, const float* block, const float* panel, float* c,
+// The tile's rows of op(a), element (r, kk) broadcast: from a block packed by pack_a_block, or
+// in place from an untransposed a, whose rows are contiguous already: six sequential streams
+// that packing would only copy (at 1-9 % of a product). With lda a multiple of 1024 floats the
+// six rows would share L1 sets; the passes' widths are 16, 17 and 256.
+class PackedRows {
+ public:
+  explicit PackedRows(const float* block) : block_(block) {}
+  GUIDEDRL_AVX2 __m256 broadcast(int r, int64_t kk) const {
+    return _mm256_broadcast_ss(block_ + kk * kTileRows + r);
+  }
+
+ private:
+  const float* block_;
+};
+
+class InPlaceRows {
+ public:
+  // Tile rows past `rows` repeat the last one: read, never stored.
+  InPlaceRows(const float* a, int64_t lda, int64_t rows) {
+    for (int r = 0; r < kTileRows; ++r) start_[r] = a + std::min<int64_t>(r, rows - 1) * lda;
+  }
+  GUIDEDRL_AVX2 __m256 broadcast(int r, int64_t kk) const {
+    return _mm256_broadcast_ss(start_[r] + kk);
+  }
+
+ private:
+  const float* start_[kTileRows];
+};
+
+// c[rows, cols] (+)= op(a) rows · panel over kc, through the epilogue when there is one; the
+// loops over the tile are unrolled so that the accumulators stay in registers.
+template <class Rows>
+GUIDEDRL_AVX2 void multiply_tile(int64_t kc, const Rows& a, const float* panel, float* c,
                                  int64_t ldc, int64_t rows, int64_t cols, bool accumulate,
                                  const TileEpilogue* epilogue) {
   __m256 low[kTileRows], high[kTileRows];
@@ -128,11 +164,10 @@ GUIDEDRL_AVX2 void multiply_tile(int64_t kc, const float* block, const float* pa
     const __m256 b_low = _mm256_loadu_ps(panel), b_high = _mm256_loadu_ps(panel + 8);
 #pragma GCC unroll 6
     for (int r = 0; r < kTileRows; ++r) {
-      const __m256 a = _mm256_broadcast_ss(block + r);
-      low[r] = _mm256_fmadd_ps(a, b_low, low[r]);
-      high[r] = _mm256_fmadd_ps(a, b_high, high[r]);
+      const __m256 value = a.broadcast(r, kk);
+      low[r] = _mm256_fmadd_ps(value, b_low, low[r]);
+      high[r] = _mm256_fmadd_ps(value, b_high, high[r]);
     }
-    block += kTileRows;
     panel += kTileCols;
   }
   const bool whole = cols == kTileCols;
@@ -195,26 +230,38 @@ void avx2_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, con
   // instead of 0.83).
   for (int64_t k0 = 0; k0 < k; k0 += kDepthBlock) {
     const int64_t kc = std::min(kDepthBlock, k - k0);
-    for (int64_t p = 0; p < panels; ++p) {
-      pack_b_panel(trans_b, b, ldb, k0, kc, p * kTileCols, std::min(kTileCols, n - p * kTileCols),
-                   packed_b + p * kc * kTileCols);
+    if (trans_b) {
+      for (int64_t p = 0; p < panels; ++p) {
+        pack_transposed_b_panel(b, ldb, k0, kc, p * kTileCols,
+                                std::min(kTileCols, n - p * kTileCols),
+                                packed_b + p * kc * kTileCols);
+      }
+    } else {
+      pack_b_rows(b, ldb, k0, kc, n, packed_b);
     }
     const bool add = accumulate || k0 > 0;
     const bool finishing = k0 + kc == k && epilogue.kind != Epilogue::Kind::kNone;
     at::parallel_for(0, blocks, grain, [&](int64_t first, int64_t last) {
-      // Two floats more: the packing stores whole vectors of 8 (transpose_rows8).
-      thread_local std::vector<float> packed_a(kDepthBlock * kTileRows + 8 - kTileRows);
       for (int64_t block = first; block < last; ++block) {
         const int64_t i0 = block * kTileRows, rows = std::min(kTileRows, m - i0);
-        pack_a_block(trans_a, a, lda, i0, rows, k0, kc, packed_a.data());
-        for (int64_t p = 0; p < panels; ++p) {
-          const int64_t j0 = p * kTileCols;
-          const TileEpilogue tile{
-              epilogue.kind, epilogue.bias == nullptr ? nullptr : epilogue.bias + j0,
-              epilogue.y == nullptr ? nullptr : epilogue.y + i0 * epilogue.ldy + j0, epilogue.ldy,
-              epilogue.slope};
-          multiply_tile(kc, packed_a.data(), packed_b + p * kc * kTileCols, c + i0 * ldc + j0, ldc,
-                        rows, std::min(kTileCols, n - j0), add, finishing ? &tile : nullptr);
+        const auto multiply_row_block = [&](const auto& rows_of_a) {
+          for (int64_t p = 0; p < panels; ++p) {
+            const int64_t j0 = p * kTileCols;
+            const TileEpilogue tile{
+                epilogue.kind, epilogue.bias == nullptr ? nullptr : epilogue.bias + j0,
+                epilogue.y == nullptr ? nullptr : epilogue.y + i0 * epilogue.ldy + j0, epilogue.ldy,
+                epilogue.slope};
+            multiply_tile(kc, rows_of_a, packed_b + p * kc * kTileCols, c + i0 * ldc + j0, ldc,
+                          rows, std::min(kTileCols, n - j0), add, finishing ? &tile : nullptr);
+          }
+        };
+        if (trans_a) {
+          // Two floats more: pack_a_block stores whole vectors of 8.
+          thread_local std::vector<float> packed_a(kDepthBlock * kTileRows + 8 - kTileRows);
+          pack_a_block(a, lda, i0, rows, k0, kc, packed_a.data());
+          multiply_row_block(PackedRows(packed_a.data()));
+        } else {
+          multiply_row_block(InPlaceRows(a + i0 * lda + k0, lda, rows));
         }
       }
     });
