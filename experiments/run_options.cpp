@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <memory>
 
-
 namespace guidedrl {
 
 namespace {

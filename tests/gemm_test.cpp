@@ -105,10 +105,9 @@ bool same_bits(const std::vector<float>& x, const std::vector<float>& y) {
 // Shapes of the passes (batch 256 or 512, widths 256, the critic's 17 inputs) and ragged ones
 // that cut every tile and depth block.
 const std::vector<std::vector<int64_t>> kShapes = {
-    {256, 256, 256}, {512, 256, 17}, {256, 17, 512}, {2, 256, 512}, {37, 45, 300},
-    {13, 33, 19},    {1, 17, 1},     {29, 61, 600},  {12, 32, 16},  {5, 100, 257},
-    {512, 2, 256},   {256, 1, 256},  {70, 2, 600},   {1, 1, 5},     {2, 12, 40},
-    {9, 24, 300},    {15, 40, 20}};
+    {256, 256, 256}, {512, 256, 17}, {256, 17, 512}, {2, 256, 512}, {37, 45, 300}, {13, 33, 19},
+    {1, 17, 1},      {29, 61, 600},  {12, 32, 16},   {5, 100, 257}, {512, 2, 256}, {256, 1, 256},
+    {70, 2, 600},    {1, 1, 5},      {2, 12, 40},    {9, 24, 300},  {15, 40, 20}};
 
 void check_against_reference(Product product) {
   unsigned seed = 1;
@@ -190,8 +189,10 @@ TEST_CASE("each hand-written product matches the reference and does not depend o
     if (!kernel.available) continue;
     INFO("kernel " << kernel.name);
     check_against_reference(kernel.wide);
-    for (const bool trans_a : {false, true}) {
-      const Problem p(trans_a, !trans_a, 512, 256, 300, 7);
+    // 300 columns: the threads share the packing of op(b)'s panels, the last one partial.
+    for (int t = 0; t < 4; ++t) {
+      const Problem p(t & 1, t & 2, 512, 300, 300, 7 + t);
+      INFO("trans_a " << p.trans_a << " trans_b " << p.trans_b);
       at::set_num_threads(1);
       const std::vector<float> one = run(kernel.wide, p, true);
       at::set_num_threads(2);

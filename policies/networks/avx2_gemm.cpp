@@ -20,15 +20,15 @@ constexpr int64_t kTileRows = 6;
 constexpr int64_t kTileCols = 16;
 
 // packed[p][kk][j] = b(k0 + kk, 16 p + j) of an untransposed b, zero beyond its n columns, for
-// every panel p at once, row by row of b: the reads run along b's rows, which the hardware
+// panels [p0, p1) at once, row by row of b: the reads run along b's rows, which the hardware
 // prefetches from L3, where an update's operands mostly are (panel by panel, 2-5 % slower).
 GUIDEDRL_AVX2 void pack_b_rows(const float* b, int64_t ldb, int64_t k0, int64_t kc, int64_t n,
-                               float* packed) {
-  const int64_t whole = n / kTileCols, rest = n % kTileCols;
+                               int64_t p0, int64_t p1, float* packed) {
+  const int64_t whole = std::min(p1, n / kTileCols), rest = p1 > whole ? n - whole * kTileCols : 0;
   const __m256i low = first_lanes8(rest), high = first_lanes8(rest - 8);
   for (int64_t kk = 0; kk < kc; ++kk) {
     const float* row = b + (k0 + kk) * ldb;
-    for (int64_t p = 0; p < whole; ++p) {
+    for (int64_t p = p0; p < whole; ++p) {
       float* out = packed + (p * kc + kk) * kTileCols;
       _mm256_storeu_ps(out, _mm256_loadu_ps(row + p * kTileCols));
       _mm256_storeu_ps(out + 8, _mm256_loadu_ps(row + p * kTileCols + 8));
@@ -223,22 +223,28 @@ void avx2_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, con
       std::max<size_t>(packed_b_buffer.size(), panels * kDepthBlock * kTileCols));
   // The workers see the caller's buffer through this pointer (a thread_local is per thread).
   float* const packed_b = packed_b_buffer.data();
-  // Row blocks of about a megaflop per thread: below that, waking a thread costs more.
-  const int64_t grain = std::max<int64_t>(1, 500'000 / (kTileRows * n * std::min(k, kDepthBlock)));
   // Every panel of op(b) is packed, also an untransposed b's: read in place, its rows 1 KB apart
   // fall into a few of the L1 sets and evict each other (a 256³ product at 0.72 of BLAS's speed
   // instead of 0.83).
+  const auto pack_panels = [&](int64_t k0, int64_t kc, int64_t p0, int64_t p1) {
+    if (!trans_b) {
+      pack_b_rows(b, ldb, k0, kc, n, p0, p1, packed_b);
+      return;
+    }
+    for (int64_t p = p0; p < p1; ++p) {
+      pack_transposed_b_panel(b, ldb, k0, kc, p * kTileCols, std::min(kTileCols, n - p * kTileCols),
+                              packed_b + p * kc * kTileCols);
+    }
+  };
+  // Threads share c's row blocks, about a megaflop each at least: below that, waking a thread
+  // costs more. Where they do, they first share the packing of op(b)'s panels: packed by one
+  // thread alone, the other waited for it through 4-10 % of a two-thread product.
+  const int64_t grain = std::max<int64_t>(1, 500'000 / (kTileRows * n * std::min(k, kDepthBlock)));
+  const int64_t pack_grain = blocks > grain ? 1 : panels;  // parallel_for splits beyond its grain
   for (int64_t k0 = 0; k0 < k; k0 += kDepthBlock) {
     const int64_t kc = std::min(kDepthBlock, k - k0);
-    if (trans_b) {
-      for (int64_t p = 0; p < panels; ++p) {
-        pack_transposed_b_panel(b, ldb, k0, kc, p * kTileCols,
-                                std::min(kTileCols, n - p * kTileCols),
-                                packed_b + p * kc * kTileCols);
-      }
-    } else {
-      pack_b_rows(b, ldb, k0, kc, n, packed_b);
-    }
+    at::parallel_for(0, panels, pack_grain,
+                     [&](int64_t p0, int64_t p1) { pack_panels(k0, kc, p0, p1); });
     const bool add = accumulate || k0 > 0;
     const bool finishing = k0 + kc == k && epilogue.kind != Epilogue::Kind::kNone;
     at::parallel_for(0, blocks, grain, [&](int64_t first, int64_t last) {
