@@ -189,14 +189,17 @@ TEST_CASE("each hand-written product matches the reference and does not depend o
     if (!kernel.available) continue;
     INFO("kernel " << kernel.name);
     check_against_reference(kernel.wide);
-    // 300 columns: the threads share the packing of op(b)'s panels, the last one partial.
+    // 300 columns: the AVX2 kernel's two threads split the packing of op(b)'s panels, the last
+    // one partial. They are held to the documented order itself: a panel left unpacked would hold
+    // an earlier product's, which a one-thread run just before could have left right.
     for (int t = 0; t < 4; ++t) {
       const Problem p(t & 1, t & 2, 512, 300, 300, 7 + t);
       INFO("trans_a " << p.trans_a << " trans_b " << p.trans_b);
-      at::set_num_threads(1);
-      const std::vector<float> one = run(kernel.wide, p, true);
       at::set_num_threads(2);
       const std::vector<float> two = run(kernel.wide, p, true);
+      at::set_num_threads(1);
+      const std::vector<float> one = run(kernel.wide, p, true);
+      CHECK(same_bits(two, ordered_sums(p, true)));
       CHECK(same_bits(one, two));
       CHECK(one != p.c);
     }

@@ -24,7 +24,7 @@ constexpr int64_t kTileCols = 16;
 // prefetches from L3, where an update's operands mostly are (panel by panel, 2-5 % slower).
 GUIDEDRL_AVX2 void pack_b_rows(const float* b, int64_t ldb, int64_t k0, int64_t kc, int64_t n,
                                int64_t p0, int64_t p1, float* packed) {
-  const int64_t whole = std::min(p1, n / kTileCols), rest = p1 > whole ? n - whole * kTileCols : 0;
+  const int64_t whole = std::min(p1, n / kTileCols), rest = p1 > n / kTileCols ? n % kTileCols : 0;
   const __m256i low = first_lanes8(rest), high = first_lanes8(rest - 8);
   for (int64_t kk = 0; kk < kc; ++kk) {
     const float* row = b + (k0 + kk) * ldb;
@@ -238,9 +238,10 @@ void avx2_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, con
   };
   // Threads share c's row blocks, about a megaflop each at least: below that, waking a thread
   // costs more. Where they do, they first share the packing of op(b)'s panels: packed by one
-  // thread alone, the other waited for it through 4-10 % of a two-thread product.
+  // thread alone, the other spun in libgomp for 15 % of its time in a two-thread update.
   const int64_t grain = std::max<int64_t>(1, 500'000 / (kTileRows * n * std::min(k, kDepthBlock)));
-  const int64_t pack_grain = blocks > grain ? 1 : panels;  // parallel_for splits beyond its grain
+  // The panels are packed on this thread alone unless the row blocks are shared.
+  const int64_t pack_grain = blocks > grain ? 1 : panels;
   for (int64_t k0 = 0; k0 < k; k0 += kDepthBlock) {
     const int64_t kc = std::min(kDepthBlock, k - k0);
     at::parallel_for(0, panels, pack_grain,
