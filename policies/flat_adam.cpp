@@ -1,5 +1,7 @@
 #include "policies/flat_adam.h"
 
+#include <ATen/Parallel.h>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -14,6 +16,10 @@ FlatAdam::FlatAdam(torch::nn::Module& module, double learning_rate)
       learning_rate_(learning_rate) {}
 
 namespace {
+
+// Parameters per thread at least, a 256 × 256 layer's: about 0.1 ms of the pass here, which
+// streams five buffers from L3.
+constexpr int64_t kAdamGrain = 65'536;
 
 struct AdamCoefficients {
   float beta1, beta2, rest1, rest2, epsilon, root_correction2, step_size;
@@ -78,9 +84,15 @@ void FlatAdam::run_step(float* target, double tau) {
                            static_cast<float>(kAdamEpsilon),
                            static_cast<float>(std::sqrt(bias_correction2)),
                            static_cast<float>(-learning_rate_ / bias_correction1)};
-  adam_pass(c, parameters_.gradients().data_ptr<float>(), exp_avg_.data_ptr<float>(),
-            exp_avg_sq_.data_ptr<float>(), parameters_.values().data_ptr<float>(),
-            parameters_.size(), target, static_cast<float>(tau));
+  const float* g = parameters_.gradients().data_ptr<float>();
+  float* m = exp_avg_.data_ptr<float>();
+  float* v = exp_avg_sq_.data_ptr<float>();
+  float* p = parameters_.values().data_ptr<float>();
+  // Element by element, so the threads' shares give the bits of one pass over the buffer.
+  at::parallel_for(0, parameters_.size(), kAdamGrain, [&](int64_t first, int64_t last) {
+    adam_pass(c, g + first, m + first, v + first, p + first, last - first,
+              target == nullptr ? nullptr : target + first, static_cast<float>(tau));
+  });
 }
 
 void FlatAdam::save(torch::serialize::OutputArchive& archive) const {

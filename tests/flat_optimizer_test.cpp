@@ -1,5 +1,6 @@
 // The fused update path: flat parameter buffers, FlatAdam and its fused Polyak give what the
 // straightforward per-tensor torch operations give, also across a checkpoint reload.
+#include <ATen/Parallel.h>
 #include <torch/torch.h>
 
 #include <catch2/catch.hpp>
@@ -107,4 +108,36 @@ TEST_CASE("the Polyak average fused into the Adam step equals step() then the pe
     CHECK(max_parameter_difference(*fused_target, *plain_target) == 0.0);
     CHECK(max_parameter_difference(*fused_target, *network(6)) > 0.0);
   }
+}
+
+TEST_CASE("FlatAdam's step and Polyak average are the same bit for bit on two threads") {
+  // 68 353 parameters: more than one thread's share, so that two threads split the buffer.
+  const auto wide = [](uint64_t seed) {
+    torch::manual_seed(seed);
+    return Mlp(7, MlpOptions{{256, 256}, Activation::kLeakyRelu}, 1);
+  };
+  const int threads = at::get_num_threads();
+  std::vector<Mlp> nets, targets;
+  for (const int t : {1, 2}) {
+    at::set_num_threads(t);
+    Mlp net = wide(8), target = wide(9);
+    FlatAdam adam(*net, 1e-2);
+    FlatParameters target_flat(*target);
+    torch::manual_seed(10);
+    for (int step = 0; step < 5; ++step) {
+      // Gradients drawn, not back-propagated: torch's own passes may sum in another order on
+      // two threads.
+      FlatParameters& flat = adam.parameters();
+      flat.bind();
+      flat.gradients().copy_(torch::randn({flat.size()}));
+      adam.step_and_average(target_flat, 0.3);
+    }
+    nets.push_back(net);
+    targets.push_back(target);
+  }
+  at::set_num_threads(threads);
+  CHECK(max_parameter_difference(*nets[0], *nets[1]) == 0.0);
+  CHECK(max_parameter_difference(*targets[0], *targets[1]) == 0.0);
+  CHECK(max_parameter_difference(*nets[0], *wide(8)) > 0.0);
+  CHECK(max_parameter_difference(*targets[0], *wide(9)) > 0.0);
 }

@@ -191,10 +191,11 @@ TEST_CASE("each hand-written product matches the reference and does not depend o
     check_against_reference(kernel.wide);
     // 300 columns: the AVX2 kernel's two threads split the packing of op(b)'s panels, the last
     // one partial. They are held to the documented order itself: a panel left unpacked would hold
-    // an earlier product's, which a one-thread run just before could have left right.
-    for (int t = 0; t < 4; ++t) {
-      const Problem p(t & 1, t & 2, 512, 300, 300, 7 + t);
-      INFO("trans_a " << p.trans_a << " trans_b " << p.trans_b);
+    // an earlier product's, which a one-thread run just before could have left right. At depth
+    // 17 they take the 87 row blocks of 520 rows in chunks of 21 down to 4, then the last one.
+    for (int t = 0; t < 8; ++t) {
+      const Problem p(t & 1, t & 2, t & 4 ? 520 : 512, 300, t & 4 ? 17 : 300, 7 + t);
+      INFO("trans_a " << p.trans_a << " trans_b " << p.trans_b << " k " << p.k);
       at::set_num_threads(2);
       const std::vector<float> two = run(kernel.wide, p, true);
       at::set_num_threads(1);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "policies/networks/avx2_simd.h"
+#include "policies/networks/parallel_in_turn.h"
 
 namespace guidedrl::dense {
 
@@ -236,10 +237,14 @@ void avx2_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, con
                               packed_b + p * kc * kTileCols);
     }
   };
-  // Threads share c's row blocks, about a megaflop each at least: below that, waking a thread
-  // costs more. Where they do, they first share the packing of op(b)'s panels: packed by one
-  // thread alone, the other spun in libgomp for 15 % of its time in a two-thread update.
+  // Threads share c's row blocks where there are more than a megaflop's worth: below that, waking
+  // a thread costs more. They take the blocks in turn (parallel_in_turn): on the Zen 3 VM a
+  // two-thread LAC update took 0.87-1.01 times as long as with a fixed half each, the gain where
+  // the machine was noisy. Where they share the blocks, they first share the packing of op(b)'s
+  // panels: packed by one thread alone, the other spun in libgomp for 15 % of its time in a
+  // two-thread update.
   const int64_t grain = std::max<int64_t>(1, 500'000 / (kTileRows * n * std::min(k, kDepthBlock)));
+  const int64_t min_chunk = std::max<int64_t>(1, grain / 4);
   // The panels are packed on this thread alone unless the row blocks are shared.
   const int64_t pack_grain = blocks > grain ? 1 : panels;
   for (int64_t k0 = 0; k0 < k; k0 += kDepthBlock) {
@@ -248,7 +253,7 @@ void avx2_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, con
                      [&](int64_t p0, int64_t p1) { pack_panels(k0, kc, p0, p1); });
     const bool add = accumulate || k0 > 0;
     const bool finishing = k0 + kc == k && epilogue.kind != Epilogue::Kind::kNone;
-    at::parallel_for(0, blocks, grain, [&](int64_t first, int64_t last) {
+    parallel_in_turn(blocks, grain, min_chunk, [&](int64_t first, int64_t last) {
       for (int64_t block = first; block < last; ++block) {
         const int64_t i0 = block * kTileRows, rows = std::min(kTileRows, m - i0);
         const auto multiply_row_block = [&](const auto& rows_of_a) {
