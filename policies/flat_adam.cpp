@@ -17,8 +17,8 @@ FlatAdam::FlatAdam(torch::nn::Module& module, double learning_rate)
 
 namespace {
 
-// Parameters per thread at least, a 256 × 256 layer's: about 0.1 ms of the pass here, which
-// streams five buffers from L3.
+// The pass is split over the threads only above this many parameters (a 256 × 256 layer's), about
+// 0.1 ms of it here: it streams five buffers from L3.
 constexpr int64_t kAdamGrain = 65'536;
 
 struct AdamCoefficients {

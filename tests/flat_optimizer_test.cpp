@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <catch2/catch.hpp>
+#include <vector>
 
 #include "agent_test_support.h"
 #include "policies/flat_adam.h"
@@ -111,7 +112,7 @@ TEST_CASE("the Polyak average fused into the Adam step equals step() then the pe
 }
 
 TEST_CASE("FlatAdam's step and Polyak average are the same bit for bit on two threads") {
-  // 68 353 parameters: more than one thread's share, so that two threads split the buffer.
+  // 68 097 parameters: above the pass's grain, so that two threads split the buffer.
   const auto wide = [](uint64_t seed) {
     torch::manual_seed(seed);
     return Mlp(7, MlpOptions{{256, 256}, Activation::kLeakyRelu}, 1);

@@ -11,9 +11,10 @@ namespace guidedrl::dense {
 // f(first, last) over [0, count), on the ATen threads when count > grain, in chunks that the
 // threads take in turn as they come free, instead of a fixed share each: a thread that the VM
 // slows, or that leaves libgomp's wait late, then does less. Each chunk is a share of what is
-// left (guided scheduling), at least `min_chunk`: about a dozen atomic claims per product, where
-// claims of single blocks made a quiet two-thread update 1-3 % slower. Where the chunks are
-// independent (a product's row blocks) the results do not depend on which thread took which.
+// left (guided scheduling), and at least `min_chunk` (at least 1): 43 row blocks take 14 claims
+// on two threads, where claiming them one at a time made a quiet two-thread update 1-3 % slower.
+// Where the chunks are independent (a product's row blocks) the results do not depend on which
+// thread took which.
 template <class F>
 void parallel_in_turn(int64_t count, int64_t grain, int64_t min_chunk, const F& f) {
   const int64_t threads = at::get_num_threads();
@@ -25,7 +26,7 @@ void parallel_in_turn(int64_t count, int64_t grain, int64_t min_chunk, const F& 
   at::parallel_for(0, threads, 1, [&](int64_t, int64_t) {
     int64_t first = next.load();
     while (first < count) {
-      const int64_t size = std::max(min_chunk, (count - first) / (2 * threads));
+      const int64_t size = std::max({int64_t{1}, min_chunk, (count - first) / (2 * threads)});
       // On failure `first` is reloaded with the current claim, and the size is taken again.
       if (next.compare_exchange_weak(first, first + size)) {
         f(first, std::min(count, first + size));
