@@ -244,7 +244,7 @@ void avx2_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, con
   // panels: packed by one thread alone, the other spun in libgomp for 15 % of its time in a
   // two-thread update.
   const int64_t grain = std::max<int64_t>(1, 500'000 / (kTileRows * n * std::min(k, kDepthBlock)));
-  const int64_t min_chunk = std::max<int64_t>(1, grain / 4);
+  const int64_t min_chunk = grain / 4;  // parallel_in_turn claims at least one block
   // The panels are packed on this thread alone unless the row blocks are shared.
   const int64_t pack_grain = blocks > grain ? 1 : panels;
   for (int64_t k0 = 0; k0 < k; k0 += kDepthBlock) {

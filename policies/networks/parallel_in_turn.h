@@ -12,9 +12,9 @@ namespace guidedrl::dense {
 // threads take in turn as they come free, instead of a fixed share each: a thread that the VM
 // slows, or that leaves libgomp's wait late, then does less. Each chunk is a share of what is
 // left (guided scheduling), and at least `min_chunk` (at least 1): 43 row blocks take 14 claims
-// on two threads, where claiming them one at a time made a quiet two-thread update 1-3 % slower.
-// Where the chunks are independent (a product's row blocks) the results do not depend on which
-// thread took which.
+// on two threads, where claiming them one at a time made a quiet two-thread update up to 2 %
+// slower. Where the chunks are independent (a product's row blocks) the results do not depend on
+// which thread took which.
 template <class F>
 void parallel_in_turn(int64_t count, int64_t grain, int64_t min_chunk, const F& f) {
   const int64_t threads = at::get_num_threads();
