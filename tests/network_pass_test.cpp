@@ -71,6 +71,25 @@ TEST_CASE("MlpPass gives MlpImpl's output, weight gradients and chosen input gra
     CHECK((flat.gradients() == 7.0f).all().item<bool>());
     CHECK(max_difference(tensor(d_input.data(), {rows, 2}), x.grad().narrow(1, 0, 2)) < 1e-6);
   }
+
+  SECTION("backward_rows back-propagates one batch of a pass over two") {
+    // x after another batch, of other values: only x's rows may reach the gradients.
+    std::vector<float> both = values(torch::randn({rows, 5}, draw) * 3.0);
+    both.insert(both.end(), input.begin(), input.end());
+    MlpPass wide(*network, 2 * rows);
+    const float* outputs = wide.forward(both.data(), 2 * rows);
+    CHECK(max_difference(tensor(outputs + rows * width, {rows, width}), y) < 1e-6);
+    flat.gradients().fill_(7.0f);
+    wide.backward_rows(rows, rows);
+    d_output = values(upstream);
+    wide.backward(d_output.data(), true, d_input.data(), 3, 2);
+    for (size_t i = 0; i < parameters.size(); ++i) {
+      INFO("parameter " << i);
+      CHECK(max_difference(parameters[i].grad(), expected[i]) < 1e-5);
+    }
+    CHECK(max_difference(tensor(d_input.data(), {rows, 2}), x.grad().narrow(1, 3, 2)) < 1e-6);
+    CHECK_THROWS_AS(wide.backward_rows(rows + 1, rows), std::logic_error);
+  }
 }
 
 TEST_CASE("SquashedGaussianPass samples as the actor does and back-propagates to its heads") {
