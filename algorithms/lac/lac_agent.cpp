@@ -162,6 +162,7 @@ UpdateStats LacAgent::update() {
   std::copy_n(next_s, n * obs, actor_input_.begin() + n * obs);
   actor_sample_.sample(actor_pass_.forward(actor_input_.data(), 2 * n), rows::data(actor_noise_),
                        2 * n);
+  // joint_'s first half still holds step 2's (s, a).
   rows::join(next_s, obs, actor_sample_.action() + n * act, act, n,
              joint_.data() + n * (obs + act));
   const float* both_h = critic_pass_.forward(joint_.data(), 2 * n);

@@ -19,9 +19,10 @@ class MlpPass {
   // Runs the network on x [rows, input_dim] and returns its output [rows, output_dim]. Keeps x's
   // address and every layer's output for backward(), until the next forward().
   const float* forward(const float* x, int64_t rows);
-  // Makes the next backward() propagate only rows [first, first + rows) of the last forward():
-  // one pass over two batches where the loss reaches only one (LAC's actor step). Each row's
-  // output is the same whatever the batch around it.
+  // Makes backward() propagate only rows [first, first + rows) of the last forward(), until the
+  // next forward(): one pass over two batches where the loss reaches only one (LAC's actor step).
+  // On the hand-written products each row's output is the same, bit for bit, whatever the batch
+  // around it.
   void backward_rows(int64_t first, int64_t rows);
   // Back-propagates d_output = ∂loss/∂output [rows, output_dim] (used as scratch) through the
   // last forward()'s rows (or those of backward_rows()). With `weight_gradients`, writes
