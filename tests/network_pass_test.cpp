@@ -4,11 +4,9 @@
 #include <torch/torch.h>
 
 #include <catch2/catch.hpp>
-#include <string>
 #include <vector>
 
 #include "policies/flat_parameters.h"
-#include "policies/networks/dense_kernels.h"
 #include "policies/networks/mlp_pass.h"
 #include "policies/networks/squashed_gaussian_pass.h"
 
@@ -73,73 +71,6 @@ TEST_CASE("MlpPass gives MlpImpl's output, weight gradients and chosen input gra
     CHECK((flat.gradients() == 7.0f).all().item<bool>());
     CHECK(max_difference(tensor(d_input.data(), {rows, 2}), x.grad().narrow(1, 0, 2)) < 1e-6);
   }
-
-  SECTION("backward_rows back-propagates one batch of a pass over two") {
-    // x after another batch, of other values: only x's rows may reach the gradients.
-    std::vector<float> both = values(torch::randn({rows, 5}, draw) * 3.0);
-    both.insert(both.end(), input.begin(), input.end());
-    MlpPass wide(*network, 2 * rows);
-    const float* outputs = wide.forward(both.data(), 2 * rows);
-    CHECK(max_difference(tensor(outputs + rows * width, {rows, width}), y) < 1e-6);
-    flat.gradients().fill_(7.0f);
-    wide.backward_rows(rows, rows);
-    d_output = values(upstream);
-    wide.backward(d_output.data(), true, d_input.data(), 3, 2);
-    for (size_t i = 0; i < parameters.size(); ++i) {
-      INFO("parameter " << i);
-      CHECK(max_difference(parameters[i].grad(), expected[i]) < 1e-5);
-    }
-    CHECK(max_difference(tensor(d_input.data(), {rows, 2}), x.grad().narrow(1, 3, 2)) < 1e-6);
-    CHECK_THROWS_AS(wide.backward_rows(rows + 1, rows), std::logic_error);
-
-    // The next forward() back-propagates all its rows again.
-    wide.forward(input.data(), rows);
-    flat.gradients().fill_(7.0f);
-    d_output = values(upstream);
-    wide.backward(d_output.data(), true);
-    for (size_t i = 0; i < parameters.size(); ++i) {
-      INFO("parameter " << i);
-      CHECK(max_difference(parameters[i].grad(), expected[i]) < 1e-5);
-    }
-  }
-}
-
-TEST_CASE("On the hand-written products, backward_rows gives a lone batch's pass bit for bit") {
-  if (std::string(dense::gemm_kernel_name()) == "openblas") {
-    SUCCEED("OpenBLAS kernel: its row sums need not keep their order across batch sizes");
-    return;
-  }
-  // Wider than 16 everywhere, so that every product but the 2-column input gradient is a wide
-  // tile's; 7 rows before x, so that x starts inside a 6-row tile.
-  Mlp network(17, MlpOptions{{32, 24}, Activation::kLeakyRelu}, 0);
-  auto init = generator(5);
-  network->initialize(Initialization::kTorchDefault, init);
-  FlatParameters flat(*network);
-  const int64_t before = 7, rows = 13, width = 24;
-  auto draw = generator(6);
-  const std::vector<float> x = values(torch::randn({rows, 17}, draw));
-  const std::vector<float> upstream = values(torch::randn({rows, width}, draw));
-  std::vector<float> both = values(torch::randn({before, 17}, draw));
-  both.insert(both.end(), x.begin(), x.end());
-
-  MlpPass alone(*network, rows);
-  const float* y = alone.forward(x.data(), rows);
-  const std::vector<float> expected_output(y, y + rows * width);
-  std::vector<float> d_output = upstream, expected_d_input(rows * 2);
-  alone.backward(d_output.data(), true, expected_d_input.data(), 15, 2);
-  const std::vector<float> expected_gradients = values(flat.gradients());
-
-  MlpPass wide(*network, before + rows);
-  const float* outputs = wide.forward(both.data(), before + rows);
-  CHECK(std::vector<float>(outputs + before * width, outputs + (before + rows) * width) ==
-        expected_output);
-  flat.gradients().fill_(7.0f);
-  wide.backward_rows(before, rows);
-  d_output = upstream;
-  std::vector<float> d_input(rows * 2);
-  wide.backward(d_output.data(), true, d_input.data(), 15, 2);
-  CHECK(values(flat.gradients()) == expected_gradients);
-  CHECK(d_input == expected_d_input);
 }
 
 TEST_CASE("SquashedGaussianPass samples as the actor does and back-propagates to its heads") {

@@ -73,14 +73,14 @@ LacAgent::LacAgent(const AgentSpec& spec, const LacOptions& options)
       actor_noise_(torch::empty({2 * options.common.batch_size, spec.action_dim})),
       actor_pass_(*actor_->network(), 2 * options.common.batch_size),
       target_actor_pass_(*target_actor_->network(), options.common.batch_size),
-      critic_pass_(*critic_->network(), 2 * options.common.batch_size),
+      critic_pass_(*critic_->network(), options.common.batch_size),
       target_critic_pass_(*target_critic_->network(), options.common.batch_size),
       actor_sample_(spec.action_dim, options.common.actor, 2 * options.common.batch_size),
       target_sample_(spec.action_dim, options.common.actor, options.common.batch_size) {
   const int64_t n = options.common.batch_size, obs = spec.observation_dim, act = spec.action_dim;
   actor_input_.resize(2 * n * obs);
-  joint_.resize(2 * n * (obs + act));
-  next_joint_.resize(n * (obs + act));
+  joint_.resize(n * (obs + act));
+  next_joint_.resize(joint_.size());
   lyapunov_.resize(n);
   target_.resize(n);
   next_lyapunov_.resize(n);
@@ -156,18 +156,16 @@ UpdateStats LacAgent::update() {
 
   // 3. Δ = mean(L_φ(s', ã') - sg(L_φ(s, a)) + α3 c) with the current actor and critic;
   //    J_π = sg(λ) Δ + sg(β_H) mean(log π_θ(ã|s)); step only the actor. The actor runs once on
-  //    [s; s'], the critic once on [(s, a); (s', ã')], back-propagated from the second half only
-  //    and without weight gradients. Δ itself is taken in step 5, which is the first to need it.
+  //    [s; s']; the critic's weight gradients are not computed. Δ itself is taken in step 5,
+  //    which is the first to need it.
   std::copy_n(s, n * obs, actor_input_.begin());
   std::copy_n(next_s, n * obs, actor_input_.begin() + n * obs);
   actor_sample_.sample(actor_pass_.forward(actor_input_.data(), 2 * n), rows::data(actor_noise_),
                        2 * n);
-  // joint_'s first half still holds step 2's (s, a).
-  rows::join(next_s, obs, actor_sample_.action() + n * act, act, n,
-             joint_.data() + n * (obs + act));
-  const float* both_h = critic_pass_.forward(joint_.data(), 2 * n);
-  const float* next_h = both_h + n * width;
-  dense::row_sums_of_squares(both_h, n, width, current_lyapunov_.data());
+  dense::row_sums_of_squares(critic_pass_.forward(joint_.data(), n), n, width,
+                             current_lyapunov_.data());
+  rows::join(next_s, obs, actor_sample_.action() + n * act, act, n, next_joint_.data());
+  const float* next_h = critic_pass_.forward(next_joint_.data(), n);
   dense::row_sums_of_squares(next_h, n, width, next_lyapunov_.data());
   const double lambda = lambda_.value(), beta = entropy_weight_.value();
   const double mean_log_prob = rows::mean(actor_sample_.log_prob(), n);
@@ -176,7 +174,6 @@ UpdateStats LacAgent::update() {
   std::fill_n(d_lyapunov_.begin(), n, static_cast<float>(lambda / n));
   lyapunov_backward(next_h, d_lyapunov_.data(), n, width, d_critic_.data());
   std::fill_n(d_action_.begin(), n * act, 0.0f);
-  critic_pass_.backward_rows(n, n);
   critic_pass_.backward(d_critic_.data(), false, d_action_.data() + n * act, obs, act);
   std::fill_n(d_log_prob_.begin(), n, static_cast<float>(beta / n));
   std::fill_n(d_log_prob_.begin() + n, n, 0.0f);

@@ -65,9 +65,8 @@ class LacAgent : public OffPolicyAgent {
   // The update's hand-written passes and their buffers, allocated once.
   MlpPass actor_pass_, target_actor_pass_, critic_pass_, target_critic_pass_;
   SquashedGaussianPass actor_sample_, target_sample_;
-  std::vector<float> actor_input_;  // [2B, obs]: s, then s'
-  std::vector<float> joint_;        // [2B, obs + A]: (s, a), then (s', ã') of the actor step
-  std::vector<float> next_joint_;   // [B, obs + A]: (s', a'') of the critic target
+  std::vector<float> actor_input_;         // [2B, obs]: s, then s'
+  std::vector<float> joint_, next_joint_;  // [B, obs + A]: (s, a) and (s', a')
   std::vector<float> target_, lyapunov_, next_lyapunov_, current_lyapunov_, d_lyapunov_;  // [B]
   std::vector<float> d_critic_;                         // [B, critic output]
   std::vector<float> d_action_, d_log_prob_, d_heads_;  // [2B, A], [2B], [2B, 2A]

@@ -27,8 +27,6 @@ const float* MlpPass::forward(const float* x, int64_t rows) {
   if (rows > max_rows_) throw std::logic_error("MlpPass: more rows than allocated");
   input_ = x;
   rows_ = rows;
-  first_backward_row_ = 0;
-  backward_rows_ = rows;
   const auto& layers = network_.layers();
   for (size_t l = 0; l < layers.size(); ++l) {
     float* y = outputs_[l].data();
@@ -40,22 +38,9 @@ const float* MlpPass::forward(const float* x, int64_t rows) {
   return x;
 }
 
-void MlpPass::backward_rows(int64_t first, int64_t rows) {
-  if (first < 0 || rows < 0 || first + rows > rows_) {
-    throw std::logic_error("MlpPass: backward rows outside the last forward");
-  }
-  first_backward_row_ = first;
-  backward_rows_ = rows;
-}
-
 void MlpPass::backward(float* d_output, bool weight_gradients, float* d_input, int64_t first_input,
                        int64_t input_count) {
   const auto& layers = network_.layers();
-  const int64_t rows = backward_rows_, first = first_backward_row_;
-  // Level l's values (the input, then each layer's output) from the first row back-propagated.
-  const auto values_at = [&](size_t l) {
-    return l == 0 ? input_ + first * widths_[0] : outputs_[l - 1].data() + first * widths_[l];
-  };
   float* g = d_output;
   for (size_t l = layers.size(); l-- > 0;) {
     const int64_t in = widths_[l], out = widths_[l + 1];
@@ -63,28 +48,29 @@ void MlpPass::backward(float* d_output, bool weight_gradients, float* d_input, i
     // Below the top layer, g already carries this layer's activation derivative: the input
     // gradient of the layer above applied it.
     if (l + 1 == layers.size()) {
-      dense::activation_backward(g, values_at(l + 1), rows, out, activated(l),
+      dense::activation_backward(g, outputs_[l].data(), rows_, out, activated(l),
                                  network_.activation(), db);
     } else if (db != nullptr) {
-      dense::bias_gradient(g, rows, out, db);
+      dense::bias_gradient(g, rows_, out, db);
     }
+    const float* x = l == 0 ? input_ : outputs_[l - 1].data();
     if (weight_gradients) {
-      dense::weight_gradient(g, rows, out, values_at(l), in,
+      dense::weight_gradient(g, rows_, out, x, in,
                              layers[l]->weight.mutable_grad().data_ptr<float>());
     }
     const float* w = layers[l]->weight.data_ptr<float>();
     if (l == 0) {
       if (d_input != nullptr) {
-        dense::input_gradient(g, rows, out, w, in, first_input, input_count, d_input);
+        dense::input_gradient(g, rows_, out, w, in, first_input, input_count, d_input);
       }
       break;
     }
     float* next = g == gradient_.data() ? next_gradient_.data() : gradient_.data();
     if (activated(l - 1)) {
-      dense::input_gradient_through_activation(g, rows, out, w, in, values_at(l),
+      dense::input_gradient_through_activation(g, rows_, out, w, in, outputs_[l - 1].data(),
                                                network_.activation(), next);
     } else {
-      dense::input_gradient(g, rows, out, w, in, 0, in, next);
+      dense::input_gradient(g, rows_, out, w, in, 0, in, next);
     }
     g = next;
   }

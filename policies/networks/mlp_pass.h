@@ -19,16 +19,10 @@ class MlpPass {
   // Runs the network on x [rows, input_dim] and returns its output [rows, output_dim]. Keeps x's
   // address and every layer's output for backward(), until the next forward().
   const float* forward(const float* x, int64_t rows);
-  // Makes backward() propagate only rows [first, first + rows) of the last forward(), until the
-  // next forward(): one pass over two batches where the loss reaches only one (LAC's actor step).
-  // On the hand-written products each row's output is the same, bit for bit, whatever the batch
-  // around it.
-  void backward_rows(int64_t first, int64_t rows);
   // Back-propagates d_output = ∂loss/∂output [rows, output_dim] (used as scratch) through the
-  // last forward()'s rows (or those of backward_rows()). With `weight_gradients`, writes
-  // ∂loss/∂(weights, biases) to the parameters' .grad(), replacing what they held (no zero_grad()
-  // needed). With d_input, writes ∂loss/∂x for the input columns [first_input, first_input +
-  // input_count) to d_input [rows, input_count].
+  // last forward(). With `weight_gradients`, writes ∂loss/∂(weights, biases) to the parameters'
+  // .grad(), replacing what they held (no zero_grad() needed). With d_input, writes ∂loss/∂x for
+  // the input columns [first_input, first_input + input_count) to d_input [rows, input_count].
   void backward(float* d_output, bool weight_gradients, float* d_input = nullptr,
                 int64_t first_input = 0, int64_t input_count = 0);
 
@@ -44,7 +38,6 @@ class MlpPass {
   std::vector<float> gradient_, next_gradient_;
   const float* input_ = nullptr;
   int64_t rows_ = 0;
-  int64_t first_backward_row_ = 0, backward_rows_ = 0;
 };
 
 }  // namespace guidedrl
