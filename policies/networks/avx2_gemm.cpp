@@ -162,8 +162,9 @@ GUIDEDRL_AVX2 void multiply_tile(int64_t kc, const Rows& a, const float* panel, 
 #pragma GCC unroll 6
   for (int r = 0; r < kTileRows; ++r) low[r] = high[r] = _mm256_setzero_ps();
 #pragma GCC unroll 4
-  // Four steps of k per loop trip: 0.7-1.5 % faster one-thread updates on the Zen 3 VM (timed
-  // interleaved in one process), the same sums.
+  // Four steps of k per loop trip, the same sums: one-thread updates on the Zen 3 VM took
+  // 0.985-1.005 times as long (LAC and SAC, timed interleaved in one process), about 1 % less in
+  // most runs.
   for (int64_t kk = 0; kk < kc; ++kk) {
     const __m256 b_low = _mm256_loadu_ps(panel), b_high = _mm256_loadu_ps(panel + 8);
 #pragma GCC unroll 6
