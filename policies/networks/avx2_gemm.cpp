@@ -158,6 +158,14 @@ template <class Rows>
 GUIDEDRL_AVX2 void multiply_tile(int64_t kc, const Rows& a, const float* panel, float* c,
                                  int64_t ldc, int64_t rows, int64_t cols, bool accumulate,
                                  const TileEpilogue* epilogue) {
+  // The tile's rows of c are fetched while the k loop runs, instead of when the stores (or the
+  // accumulating loads) at its end need them: an update's outputs mostly come from L3. One-thread
+  // updates on the Zen 3 VM took 0.98-1.00 times as long (LAC and SAC, timed interleaved in one
+  // process). Rows of c need not start on a cache line, so a row's 16 floats may span two.
+  for (int r = 0; r < kTileRows && r < rows; ++r) {
+    _mm_prefetch(reinterpret_cast<const char*>(c + r * ldc), _MM_HINT_T0);
+    _mm_prefetch(reinterpret_cast<const char*>(c + r * ldc + cols - 1), _MM_HINT_T0);
+  }
   __m256 low[kTileRows], high[kTileRows];
 #pragma GCC unroll 6
   for (int r = 0; r < kTileRows; ++r) low[r] = high[r] = _mm256_setzero_ps();
