@@ -15,7 +15,8 @@ CPU has it, else their AVX2 one (cpp_gemm_kernel; GUIDEDRL_GEMM=blas in the envi
 on OpenBLAS too).
 
 One detail follows the C++ rather than the shortest Python: LAC's actor step runs the actor once
-on [s; s'] and the critic once on [(s', ã'); (s, a)], so both sides do the same matrix products.
+on [s; s'], so both sides do the same matrix products (the critic runs twice there on either
+side: without a graph on (s, a), frozen on (s', ã')).
 
 usage:
   /usr/bin/python3 scripts/bench_peer.py [--agent lac|sac] [--updates 40] [--warmup 5]
