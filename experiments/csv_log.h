@@ -1,6 +1,7 @@
 #pragma once
 
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,12 +14,18 @@ class CsvLog {
   // Opens `path` fresh with `preamble` lines (e.g. a comment) and the header.
   CsvLog(std::string path, std::vector<std::string> columns,
          std::vector<std::string> preamble = {});
+  // What each row of a log must hold: a cell per column, and a number in every non-empty cell
+  // but those of `text_columns`; with `episode_column`, the episodes 1, 2, 3, ... there.
+  struct RowRules {
+    std::optional<size_t> episode_column;
+    std::vector<std::string> text_columns;
+  };
   // What reopening an existing log for --resume keeps: its preamble, header and first
   // `keep_rows` rows. Throws InputError, naming the file, when it is missing, its header is not
-  // `columns`, or it has fewer rows.
+  // `columns`, it has fewer rows, or a kept row breaks `rules`.
   static std::string kept_on_resume(const std::string& path,
                                     const std::vector<std::string>& columns, size_t preamble_lines,
-                                    size_t keep_rows);
+                                    size_t keep_rows, const RowRules& rules);
   // Reopens `path` as `kept` (from kept_on_resume), to append after it.
   static CsvLog reopen(std::string path, std::vector<std::string> columns, const std::string& kept);
 

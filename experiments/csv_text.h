@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,30 @@ inline std::string csv_line(const std::vector<std::string>& cells) {
     line += '"';
   }
   return line + '\n';
+}
+
+// The cells of one CSV line as csv_line writes it (without its newline); nullopt for a line no
+// csv_line could have written (an unterminated or misplaced quote).
+inline std::optional<std::vector<std::string>> csv_cells(const std::string& line) {
+  std::vector<std::string> cells(1);
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      cells.back() += '"';
+      ++i;
+    } else if (c == '"' && (quoted || cells.back().empty())) {
+      quoted = !quoted;
+    } else if (c == '"') {
+      return std::nullopt;
+    } else if (c == ',' && !quoted) {
+      cells.emplace_back();
+    } else {
+      cells.back() += c;
+    }
+  }
+  if (quoted) return std::nullopt;
+  return cells;
 }
 
 // A JSON value as a CSV cell: a string without its quotes, anything else as JSON.

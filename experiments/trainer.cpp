@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <thread>
 
 #include "core/error.h"
 #include "core/files.h"
@@ -17,6 +19,8 @@
 #include "core/progress.h"
 #include "core/seeding.h"
 #include "experiments/agent_checkpoint.h"
+#include "experiments/checkpoint_manifest.h"
+#include "experiments/run_directory.h"
 #include "experiments/run_metadata.h"
 #include "experiments/safety_setup.h"
 #include "experiments/time_split.h"
@@ -63,6 +67,21 @@ uint64_t episode_seed(uint64_t run_seed, int episode) {
   return mix_seed(derive_seed(run_seed, "train_episode") + static_cast<uint64_t>(episode));
 }
 
+// What a damaged checkpoint's message tells the user to do.
+std::string checkpoint_remedy(const std::string& name) {
+  return name == "last" ? "resume from the best checkpoint instead by copying checkpoints/best "
+                          "over checkpoints/last, or start the run afresh in another --out"
+                        : "the run tests its best policy from it: start the run afresh in "
+                          "another --out";
+}
+
+// GUIDEDRL_TEST_CHECKPOINT_DELAY_MS holds a checkpoint half-written for that long, so that the
+// crash tests can kill a run inside the writer.
+void pause_inside_checkpoint_write() {
+  static const char* delay = std::getenv("GUIDEDRL_TEST_CHECKPOINT_DELAY_MS");
+  if (delay != nullptr) std::this_thread::sleep_for(std::chrono::milliseconds(std::atol(delay)));
+}
+
 }  // namespace
 
 const char* to_string(RunStatus status) {
@@ -96,9 +115,12 @@ struct Trainer::EpisodeRecord {
   }
 
   static EpisodeRecord from_json(const Json& j) {
-    EpisodeRecord e{j[0], j[1], j[2], std::nullopt};
+    if (!j.is_array() || (j.size() != 3 && j.size() != 9)) {
+      throw std::invalid_argument("an episode record is not a list of 3 or 9 numbers");
+    }
+    EpisodeRecord e{j.at(0), j.at(1), j.at(2), std::nullopt};
     if (j.size() > 3) {
-      e.safety = SafetyEpisode{j[3], j[4], j[5], j[6], j[7], j[8], std::nullopt};
+      e.safety = SafetyEpisode{j.at(3), j.at(4), j.at(5), j.at(6), j.at(7), j.at(8), std::nullopt};
     }
     return e;
   }
@@ -144,6 +166,11 @@ struct Trainer::State {
     wall_seconds = j.at("wall_seconds");
     episodes.clear();
     for (const auto& e : j.at("episodes")) episodes.push_back(EpisodeRecord::from_json(e));
+    if (episodes.size() != static_cast<size_t>(episodes_done) || best_episode > episodes_done) {
+      throw std::invalid_argument(
+          fmt::format("{} episode records and best episode {} after episode {}", episodes.size(),
+                      best_episode, episodes_done));
+    }
     time_split.from_json(j.value("time_split", Json::object()));
     session_start = std::chrono::steady_clock::now();
   }
@@ -151,6 +178,7 @@ struct Trainer::State {
 
 Trainer::Trainer(ConfigDocument doc, std::string run_directory)
     : doc_(std::move(doc)),
+      given_config_(doc_.root),
       directory_(std::move(run_directory)),
       state_(std::make_unique<State>()) {
   ConfigReader top = doc_.top();
@@ -200,10 +228,10 @@ void Trainer::open_logs(bool resume) {
     // Both are checked before either is rewritten.
     const std::vector<std::string> columns = progress_columns(shield_ != nullptr);
     const std::vector<std::string> monitor_columns = {"r", "l", "t"};
-    const std::string kept_progress =
-        CsvLog::kept_on_resume(progress, columns, 0, state_->episodes_done);
-    const std::string kept_monitor =
-        CsvLog::kept_on_resume(monitor, monitor_columns, 1, state_->episodes_done);
+    const std::string kept_progress = CsvLog::kept_on_resume(
+        progress, columns, 0, state_->episodes_done, CsvLog::RowRules{0, {"record"}});
+    const std::string kept_monitor = CsvLog::kept_on_resume(
+        monitor, monitor_columns, 1, state_->episodes_done, CsvLog::RowRules{});
     progress_ = std::make_unique<CsvLog>(CsvLog::reopen(progress, columns, kept_progress));
     monitor_ = std::make_unique<CsvLog>(CsvLog::reopen(monitor, monitor_columns, kept_monitor));
     return;
@@ -219,21 +247,36 @@ void Trainer::open_logs(bool resume) {
           fmt::format("#{{\"t_start\": {:.3f}, \"env_id\": \"{}\"}}", t_start, env_id)});
 }
 
+std::string Trainer::checkpoint_path(const std::string& name) const {
+  return directory_ + "/checkpoints/" + name;
+}
+
 void Trainer::save_checkpoint(const std::string& name) const {
-  StagedDirectory staged(directory_ + "/checkpoints/" + name);
+  StagedDirectory staged(checkpoint_path(name));
   agent_->save(staged.path() + "/agent");
   write_json_atomic(staged.path() + "/trainer.json", state_->to_json());
+  pause_inside_checkpoint_write();
+  write_checkpoint_manifest(staged.path());  // last: a checkpoint without it is torn
   staged.commit();
 }
 
+void Trainer::verify_checkpoint(const std::string& name) const {
+  verify_checkpoint_manifest(checkpoint_path(name), checkpoint_remedy(name));
+}
+
 bool Trainer::load_checkpoint(const std::string& name) {
-  const std::string dir = directory_ + "/checkpoints/" + name;
-  if (!fs::exists(dir + "/trainer.json")) return false;
+  const std::string dir = checkpoint_path(name);
+  if (!fs::exists(dir)) return false;
+  // A file that does not even load is named by its loader; one that loads is still checked
+  // against the manifest before anything of it is used.
+  const Json saved_state = read_json_file(dir + "/trainer.json");
   load_agent_checkpoint(*agent_, dir + "/agent");
+  verify_checkpoint(name);
   try {
-    state_->from_json(read_json_file(dir + "/trainer.json"));
-  } catch (const Json::exception& e) {  // a value of the wrong type, a missing key
-    throw InputError(fmt::format("{}/trainer.json: {}", dir, e.what()));
+    state_->from_json(saved_state);
+  } catch (const std::exception& e) {  // a value of the wrong type, a missing key, a mismatch
+    throw InputError(
+        fmt::format("{}/trainer.json: {} ({})", dir, e.what(), checkpoint_remedy(name)));
   }
   return true;
 }
@@ -345,6 +388,11 @@ void Trainer::train_episode(int episode) {
       state_->best_eval_cost = cost_sum;
       state_->best_episode = episode;
       save_checkpoint("best");
+      try {  // now, not when the run ends and tests it
+        verify_checkpoint("best");
+      } catch (const InputError& e) {
+        throw std::runtime_error(std::string("the best checkpoint did not save: ") + e.what());
+      }
     }
   }
 
@@ -495,44 +543,17 @@ Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
 
 int Trainer::run(bool resume) {
   const std::string summary_path = directory_ + "/summary.json";
-  if (directory_.empty()) throw InputError("--out \"\": expected a directory");
-  if (fs::exists(directory_) && !fs::is_directory(directory_)) {
-    throw InputError(fmt::format("--out {}: exists and is not a directory", directory_));
+  RunDirectory run_directory(directory_);  // holds the directory's lock until the run returns
+  const RunDirectory::Start start =
+      run_directory.open(resume, given_config_, resolved_config(doc_));
+  if (start == RunDirectory::Start::kFinished) {
+    std::printf("%s: already finished (status ok); nothing to do\n", directory_.c_str());
+    return 0;
   }
-  if (!resume && fs::exists(directory_) && !fs::is_empty(directory_)) {
-    throw InputError(
-        fmt::format("--out {}: the directory exists; use --resume to continue that "
-                    "run, or choose another directory",
-                    directory_));
-  }
-  bool resumed = false;
-  // Only a run that got as far as a checkpoint or a summary has anything to resume; a directory
-  // holding just a config (a sweep point not yet started) starts fresh.
-  const bool started = fs::exists(summary_path) || fs::exists(directory_ + "/checkpoints/last");
-  if (resume && started && fs::exists(directory_ + "/config.json")) {
-    Json saved = read_json_file(directory_ + "/config.json");
-    Json current = resolved_config(doc_);
-    saved.erase("guidedrl");
-    current.erase("guidedrl");
-    if (saved != current) {
-      throw InputError(
-          fmt::format("--resume {}: the config differs from the one this run was started with "
-                      "({}/config.json): {}",
-                      directory_, directory_, first_difference(saved, current)));
-    }
-    if (fs::exists(summary_path)) {
-      const Json summary = read_json_file(summary_path);
-      if (summary.value("status", "") == "ok") {
-        std::printf("%s: already finished (status ok); nothing to do\n", directory_.c_str());
-        return 0;
-      }
-    }
-    resumed = load_checkpoint("last");
-  }
-  if (!resumed) {
-    fs::remove_all(directory_);
-    fs::create_directories(directory_);
-    write_json_atomic(directory_ + "/config.json", resolved_config(doc_));
+  const bool resumed = start == RunDirectory::Start::kResume;
+  if (resumed) {
+    if (fs::exists(checkpoint_path("best"))) verify_checkpoint("best");
+    load_checkpoint("last");
   }
   open_logs(resumed);  // before anything of a resumed run is removed: it checks the logs
   fs::remove(summary_path);

@@ -29,7 +29,8 @@ class Trainer {
   Trainer(ConfigDocument doc, std::string run_directory);
   ~Trainer();
 
-  // Trains (continuing from checkpoints/last when `resume`) and writes summary.json last.
+  // Trains in the run directory, afresh or (with `resume`) from checkpoints/last as
+  // RunDirectory::open decides, holding its lock, and writes summary.json last.
   // Returns the process exit status: 0 ok, 1 failed, 3 diverged, 130 interrupted.
   int run(bool resume);
 
@@ -40,13 +41,19 @@ class Trainer {
   void train_episode(int episode);
   void write_training_series(int episode, const Timeseries& series,
                              const Timeseries& uncontrolled) const;
+  std::string checkpoint_path(const std::string& name) const;
+  // Writes DIR/checkpoints/NAME whole or not at all, its manifest last.
   void save_checkpoint(const std::string& name) const;
+  // InputError naming the checkpoint and what to do when it does not match its manifest.
+  void verify_checkpoint(const std::string& name) const;
+  // Loads a checkpoint, verified against its manifest; false when there is none of that name.
   bool load_checkpoint(const std::string& name);
   void open_logs(bool resume);
   Json test_and_summarise(RunStatus status, const std::string& reason);
   Json safety_totals() const;
 
   ConfigDocument doc_;
+  Json given_config_;  // as given, before the readers filled in defaults
   std::string directory_;
   uint64_t seed_ = 0;
   TrainOptions train_;

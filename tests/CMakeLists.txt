@@ -17,7 +17,12 @@ foreach(source ${test_sources})
     GUIDEDRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     GUIDEDRL_BINARY="$<TARGET_FILE:guidedrl>")
   add_dependencies(${name} guidedrl)
-  catch_discover_tests(${name} PROPERTIES TIMEOUT 300)
+  # The fuzz battery also runs alone: `ctest -L fuzz`.
+  if(name STREQUAL "fuzz_test")
+    catch_discover_tests(${name} PROPERTIES TIMEOUT 300 LABELS fuzz)
+  else()
+    catch_discover_tests(${name} PROPERTIES TIMEOUT 300)
+  endif()
 endforeach()
 
 # The hand-written passes and agents once more on OpenBLAS (GUIDEDRL_GEMM=blas), the product of

@@ -7,6 +7,7 @@
 #include "core/files.h"
 #include "core/seeding.h"
 #include "experiments/agent_checkpoint.h"
+#include "experiments/checkpoint_manifest.h"
 #include "experiments/cli/command.h"
 #include "experiments/evaluation.h"
 #include "experiments/run_metadata.h"
@@ -31,11 +32,12 @@ int evaluate_run(const EvalArguments& args, const CommonOptions& common) {
                        derive_seed(seed, "agent")};
   ConfigReader agent_block = top.child("agent", false);
   std::unique_ptr<Agent> agent = make_agent(agent_block, spec);
-  const std::string checkpoint = args.run + "/checkpoints/best/agent";
-  if (!std::filesystem::exists(checkpoint)) {
+  const std::string checkpoint = args.run + "/checkpoints/best";
+  if (!std::filesystem::exists(checkpoint + "/agent")) {
     throw InputError(args.run + ": no best checkpoint (checkpoints/best); has the run evaluated?");
   }
-  load_agent_checkpoint(*agent, checkpoint);
+  load_agent_checkpoint(*agent, checkpoint + "/agent");  // names a file that does not load
+  verify_checkpoint_manifest(checkpoint, "restore it from a copy, or train the run again");
 
   EvalRecord record;
   Json ground_motion = {{"type", "record"}, {"path", args.record}};

@@ -110,6 +110,8 @@ ExecutionSummary run_processes(const SweepPlan& plan, int jobs) {
     if (stopping && outcome.exit_status == 128 + SIGTERM) outcome.exit_status = 130;
     outcome.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - child.start).count();
+    // A point killed after writing its result has that result.
+    outcome.exit_status = plan.result_status(child.index).value_or(outcome.exit_status);
     if (outcome.exit_status != 0) outcome.message = last_line(plan.log_path(child.index));
     record_outcome(plan, child.index, outcome);
     write_status_table(plan);

@@ -42,7 +42,8 @@ void write_status_table(const SweepPlan& plan) {
   std::string csv = csv_line({"id", "exit_status", "finished", "seconds", "message"});
   for (size_t i = 0; i < plan.size(); ++i) {
     const RunOutcome o = read_outcome(plan, i);
-    csv += csv_line({plan.run_id(i), o.exit_status < 0 ? "" : std::to_string(o.exit_status),
+    const int exit_status = plan.result_status(i).value_or(o.exit_status);
+    csv += csv_line({plan.run_id(i), exit_status < 0 ? "" : std::to_string(exit_status),
                      plan.finished(i) ? "1" : "0",
                      o.exit_status < 0 ? "" : fmt::format("{:.1f}", o.seconds), o.message});
   }

@@ -67,16 +67,26 @@ std::vector<std::string> SweepPlan::command(size_t index) const {
 bool SweepPlan::finished(size_t index) const {
   const std::string dir = run_directory(index);
   if (spec_.command == "simulate") return fs::exists(dir + "/metrics.json");
-  if (!fs::exists(dir + "/summary.json")) return false;
+  return result_status(index) == 0;
+}
+
+std::optional<int> SweepPlan::result_status(size_t index) const {
+  const std::string file = spec_.command == "simulate" ? "/metrics.json" : "/summary.json";
+  std::string status;
   try {
-    return read_json_file(dir + "/summary.json").value("status", "") == "ok";
-  } catch (const InputError&) {
-    return false;
+    status = read_json_file(run_directory(index) + file).value("status", "");
+  } catch (const std::exception&) {  // not written yet, or not guidedrl's
+    return std::nullopt;
   }
+  if (status == "ok") return 0;
+  if (status == "diverged") return 3;
+  return std::nullopt;
 }
 
 SweepPlan SweepPlan::create(const ConfigDocument& base, const SweepSpec& spec,
                             const std::string& directory, bool resume) {
+  check_output_path(directory, "--out");
+  DirectoryLock::check_not_held(directory, "--out");
   const std::string dir = fs::absolute(directory).lexically_normal().string();
   Json resolved_base = resolved_config(base);
   const Json meta = resolved_base["guidedrl"];
@@ -99,13 +109,15 @@ SweepPlan SweepPlan::create(const ConfigDocument& base, const SweepSpec& spec,
           fmt::format("--resume {}: the sweep differs from the one started there ({}): {}",
                       directory, sweep_path, first_difference(there, here)));
     }
-  } else if (fs::exists(dir) && !fs::is_empty(dir)) {
+  } else if (fs::exists(dir) && !is_empty_directory(dir)) {
     throw InputError(fmt::format("--out {}: the directory exists and is not a sweep", directory));
   }
+  fs::create_directories(dir);
+  SweepPlan plan(dir, spec, current_executable());
+  plan.lock_ = std::make_shared<DirectoryLock>(dir, "--out");
   fs::create_directories(dir + "/runs");
   fs::create_directories(dir + "/logs");
 
-  SweepPlan plan(dir, spec, current_executable());
   const std::vector<std::string> paths = spec.paths();
   std::vector<std::string> header = {"id"};
   header.insert(header.end(), paths.begin(), paths.end());
@@ -128,7 +140,7 @@ SweepPlan SweepPlan::create(const ConfigDocument& base, const SweepSpec& spec,
       write_json_atomic(run_dir + "/config.json", config);
     }
     // Also the points of a sweep started before outputs were marked.
-    if (spec.command == "simulate") mark_output_of(run_dir, "simulate");
+    mark_output_of(run_dir, spec.command);
   }
   write_file_atomic(dir + "/index.csv", index_csv);
   write_file_atomic(dir + "/commands.txt", commands);
