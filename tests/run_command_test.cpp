@@ -242,13 +242,8 @@ TEST_CASE("a bad record, baseline or bound fails before training, named where it
 
 TEST_CASE("resuming a run whose logs lost rows or are another's is refused, touching nothing") {
   TempDir dir;
-  write_text(dir.file("config.json"), tiny_config(2).dump());
-  const std::string run = dir.file("run");
-  REQUIRE(run_guidedrl("run " + dir.file("config.json") + " --out " + run).status == 0);
-  // As if stopped after its last checkpoint: a summary that --resume continues from.
-  Json summary = read_json(run + "/summary.json");
-  summary["status"] = "interrupted";
-  write_text(run + "/summary.json", summary.dump());
+  const std::string run = interrupted_tiny_run(dir);
+  const Json summary = read_json(run + "/summary.json");
   const std::string progress = read_text(run + "/progress.csv");
   const std::string monitor = read_text(run + "/monitor.csv");
   const auto first_lines = [](const std::string& text, int count) {

@@ -47,16 +47,12 @@ Refusal refused(const std::string& args, const std::string& directory) {
   return {r.err, snapshot(directory) == before};
 }
 
-// A finished tiny run in DIR/run, whose summary then says "interrupted", so that --resume loads
-// its checkpoints again.
-std::string resumable_run(const TempDir& dir) {
-  write_text(dir.file("config.json"), tiny_config(2).dump());
-  const std::string run = dir.file("run");
-  REQUIRE(run_guidedrl("run " + dir.file("config.json") + " --out " + run).status == 0);
-  Json summary = read_json(run + "/summary.json");
-  summary["status"] = "interrupted";
-  write_text(run + "/summary.json", summary.dump());
-  return run;
+// A two-seed sweep of the tiny config in DIR/sweep.json; returns `sweep CONFIG --out DIR/sweep`.
+std::string two_seed_sweep(const TempDir& dir) {
+  Json config = tiny_config(1);
+  config["sweep"] = {{"axes", {{"seed", {1, 2}}}}};
+  write_text(dir.file("sweep.json"), config.dump());
+  return "sweep " + dir.file("sweep.json") + " --out " + dir.file("sweep");
 }
 
 std::string resume_args(const TempDir& dir) {
@@ -74,7 +70,8 @@ std::string first_file_in(const std::string& directory) {
 
 }  // namespace
 
-TEST_CASE("run --resume refuses a directory guidedrl did not write, and touches none of its files") {
+TEST_CASE(
+    "run --resume refuses a directory guidedrl did not write, and touches none of its files") {
   TempDir dir;
   write_text(dir.file("config.json"), tiny_config(1).dump());
   const std::string decoy = dir.file("decoy");
@@ -174,7 +171,7 @@ TEST_CASE("a marked run without a checkpoint starts over if its config matches, 
 
 TEST_CASE("a run with a checkpoint but no config.json is refused, naming it") {
   TempDir dir;
-  const std::string run = resumable_run(dir);
+  const std::string run = interrupted_tiny_run(dir);
   fs::remove(run + "/config.json");
   const Refusal r = refused(resume_args(dir), dir.path());
   CHECK(r.untouched);
@@ -183,7 +180,7 @@ TEST_CASE("a run with a checkpoint but no config.json is refused, naming it") {
 
 TEST_CASE("a damaged checkpoint is refused by name before anything loads it") {
   TempDir dir;
-  const std::string run = resumable_run(dir);
+  const std::string run = interrupted_tiny_run(dir);
   CHECK(fs::exists(run + "/checkpoints/last/manifest.json"));
   CHECK(fs::exists(run + "/checkpoints/best/manifest.json"));
 
@@ -250,7 +247,7 @@ TEST_CASE("a checkpoint from before manifests loads, and is saved with one") {
 
 TEST_CASE("garbled log rows are refused on resume, naming the file and line") {
   TempDir dir;
-  const std::string run = resumable_run(dir);
+  const std::string run = interrupted_tiny_run(dir);
   const std::string progress = read_text(run + "/progress.csv");
   const size_t second_row = progress.find('\n', progress.find('\n') + 1) + 1;
   std::string garbled = progress;
@@ -302,13 +299,8 @@ TEST_CASE("one writer per run directory: a second run on it exits 2 naming the h
 
 TEST_CASE("a sweep locks its directory and marks every point it prepares") {
   TempDir dir;
-  Json config = tiny_config(1);
-  config["sweep"] = {{"axes", {{"seed", {1, 2}}}}};
-  write_text(dir.file("sweep.json"), config.dump());
   const std::string sweep = dir.file("sweep");
-  REQUIRE(
-      run_guidedrl("sweep " + dir.file("sweep.json") + " --out " + sweep + " --dry-run").status ==
-      0);
+  REQUIRE(run_guidedrl(two_seed_sweep(dir) + " --dry-run").status == 0);
   CHECK(read_text(sweep + "/runs/000/.guidedrl-output") == "run\n");
   CHECK(read_text(sweep + "/runs/001/.guidedrl-output") == "run\n");
   CHECK(fs::exists(sweep + "/.guidedrl-lock"));
@@ -316,11 +308,8 @@ TEST_CASE("a sweep locks its directory and marks every point it prepares") {
 
 TEST_CASE("a point killed after it wrote its result counts as that result in status.csv") {
   TempDir dir;
-  Json config = tiny_config(1);
-  config["sweep"] = {{"axes", {{"seed", {1, 2}}}}};
-  write_text(dir.file("sweep.json"), config.dump());
   const std::string sweep = dir.file("sweep");
-  const std::string args = "sweep " + dir.file("sweep.json") + " --out " + sweep + " -j 2";
+  const std::string args = two_seed_sweep(dir) + " -j 2";
   REQUIRE(run_guidedrl(args).status == 0);
   // As the executor records a child killed right after its summary said "ok".
   write_text(sweep + "/logs/001.exit", R"({"exit_status": 137, "seconds": 1, "message": ""})");
@@ -330,7 +319,7 @@ TEST_CASE("a point killed after it wrote its result counts as that result in sta
 
 TEST_CASE("the staging directories of killed writers go at the next start, nothing else") {
   TempDir dir;
-  const std::string run = resumable_run(dir);
+  const std::string run = interrupted_tiny_run(dir);
   fs::create_directories(run + "/checkpoints/.last.partial.999999/agent");
   fs::create_directories(run + "/checkpoints/.best.partial.1");
   fs::create_directories(run + "/checkpoints/.other");

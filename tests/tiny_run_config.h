@@ -32,6 +32,19 @@ inline Json tiny_config(int episodes) {
            {"interpolation", "hold"}}}}}}};
 }
 
+// A finished 2-episode tiny run in DIR/run (its config in DIR/config.json) whose summary then
+// says "interrupted", as if stopped after its last checkpoint: --resume loads its checkpoints and
+// logs again. Returns DIR/run.
+inline std::string interrupted_tiny_run(const TempDir& dir) {
+  write_text(dir.file("config.json"), tiny_config(2).dump());
+  const std::string run = dir.file("run");
+  REQUIRE(run_guidedrl("run " + dir.file("config.json") + " --out " + run).status == 0);
+  Json summary = read_json(run + "/summary.json");
+  summary["status"] = "interrupted";
+  write_text(run + "/summary.json", summary.dump());
+  return run;
+}
+
 // Runs `config` in DIR/run, expects exit status 3 and status "diverged", and returns the summary.
 inline Json diverged_run_summary(const TempDir& dir, const Json& config) {
   write_text(dir.file("config.json"), config.dump());
