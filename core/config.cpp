@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -54,10 +55,35 @@ std::string Range::describe() const {
   return "";
 }
 
+std::string excerpt(const std::string& text, size_t max) {
+  return text.size() > max ? text.substr(0, max - 3) + "..." : text;
+}
+
+std::string input_file_refusal(const std::string& file, uintmax_t max_bytes) {
+  const std::string expected =
+      fmt::format("; expected a regular file of at most {} MiB", max_bytes >> 20);
+  std::error_code error;
+  const auto status = std::filesystem::status(file, error);
+  if (error || !std::filesystem::exists(status)) return "";
+  if (std::filesystem::is_directory(status)) return "a directory" + expected;
+  if (!std::filesystem::is_regular_file(status)) {
+    return "not a regular file (a device, a FIFO or a socket)" + expected;
+  }
+  const uintmax_t bytes = std::filesystem::file_size(file, error);
+  if (!error && bytes > max_bytes) {
+    return fmt::format("{:.1f} MiB{}", static_cast<double>(bytes) / (1 << 20), expected);
+  }
+  return "";
+}
+
 std::string nearest_name(const std::string& name, const std::vector<std::string>& candidates) {
   std::string best;
   size_t best_distance = std::max<size_t>(2, name.size() / 3) + 1;
   for (const auto& c : candidates) {
+    // The distance is at least the difference in length: a long name skips the quadratic count.
+    const size_t length_difference =
+        name.size() > c.size() ? name.size() - c.size() : c.size() - name.size();
+    if (length_difference >= best_distance) continue;
     const size_t d = edit_distance(name, c);
     if (d < best_distance) best_distance = d, best = c;
   }
@@ -80,7 +106,9 @@ std::string expand_environment(const std::string& text, const std::string& where
       break;
     }
     const size_t end = text.find('}', start);
-    if (end == std::string::npos) throw InputError(where + ": unterminated ${ in \"" + text + "\"");
+    if (end == std::string::npos) {
+      throw InputError(where + ": unterminated ${ in \"" + excerpt(text) + "\"");
+    }
     out += text.substr(i, start - i);
     const std::string name = text.substr(start + 2, end - start - 2);
     const char* value = std::getenv(name.c_str());
@@ -88,7 +116,7 @@ std::string expand_environment(const std::string& text, const std::string& where
       throw InputError(
           fmt::format("{}: \"{}\" uses ${{{}}}, which is not set; set the environment "
                       "variable {} (e.g. export {}=/path/to/dir)",
-                      where, text, name, name, name));
+                      where, excerpt(text), excerpt(name), excerpt(name), excerpt(name)));
     }
     out += value;
     i = end + 1;
@@ -118,10 +146,7 @@ const Json* ConfigReader::find(const std::string& key) const {
   return it == object_->end() || it->is_null() ? nullptr : &*it;
 }
 
-std::string ConfigReader::show(const Json& value) const {
-  std::string text = value.dump();
-  return text.size() > 60 ? text.substr(0, 57) + "..." : text;
-}
+std::string ConfigReader::show(const Json& value) const { return excerpt(value.dump(), 60); }
 
 void ConfigReader::fail(const std::string& key, const std::string& message) const {
   const Json* value = find(key);
@@ -293,14 +318,15 @@ Json& ConfigReader::raw(const std::string& key) {
 }
 
 void ConfigReader::done() const {
-  std::vector<std::string> known(read_.begin(), read_.end());
+  std::vector<std::string> known;
+  for (const auto& key : read_) known.push_back(excerpt(key));
   for (const auto& item : object_->items()) {
     if (read_.count(item.key())) continue;
-    const std::string near = nearest_name(item.key(), known);
-    throw InputError(fmt::format("{}: {}: unknown key{}; accepted keys here: {}",
-                                 origin_->source_of(key_path(item.key())), key_path(item.key()),
-                                 near.empty() ? "" : "; did you mean \"" + key_path(near) + "\"?",
-                                 join(known)));
+    const std::string near = nearest_name(item.key(), {read_.begin(), read_.end()});
+    throw InputError(fmt::format(
+        "{}: {}: unknown key{}; accepted keys here: {}", origin_->source_of(key_path(item.key())),
+        excerpt(key_path(item.key())),
+        near.empty() ? "" : "; did you mean \"" + excerpt(key_path(near)) + "\"?", join(known)));
   }
 }
 
@@ -313,11 +339,65 @@ ConfigReader ConfigDocument::top() { return ConfigReader(&root, "", origin); }
 
 namespace {
 
+// Refuses, as nlohmann parses, JSON nested deeper than kMaxJsonDepth and a key repeated in one
+// object (which nlohmann would resolve silently to its last value), naming the JSON path.
+class JsonInputCheck {
+ public:
+  explicit JsonInputCheck(const std::string& where) : where_(where) {}
+
+  bool operator()(int /*depth*/, Json::parse_event_t event, Json& parsed) {
+    using Event = Json::parse_event_t;
+    if (event == Event::object_start || event == Event::array_start) {
+      if (frames_.size() >= kMaxJsonDepth) {
+        fail(fmt::format("JSON nested more than {} levels deep", kMaxJsonDepth));
+      }
+      frames_.push_back({event == Event::object_start});
+    } else if (event == Event::key) {
+      Frame& object = frames_.back();
+      object.label = parsed.get<std::string>();
+      if (!object.keys.insert(object.label).second) fail("duplicate key");
+    } else {
+      if (event == Event::object_end || event == Event::array_end) frames_.pop_back();
+      if (!frames_.empty() && !frames_.back().is_object) {
+        frames_.back().label = std::to_string(++frames_.back().elements);
+      }
+    }
+    return true;
+  }
+
+ private:
+  struct Frame {
+    bool is_object;
+    std::string label = "0";  // the current key, or the current index of a list
+    size_t elements = 0;
+    std::set<std::string> keys = {};
+  };
+
+  [[noreturn]] void fail(const std::string& message) const {
+    std::string path;
+    for (const Frame& frame : frames_) path += (path.empty() ? "" : ".") + frame.label;
+    throw InputError(
+        fmt::format("{}: {}{}", where_, path.empty() ? "" : excerpt(path) + ": ", message));
+  }
+
+  const std::string& where_;
+  std::vector<Frame> frames_;
+};
+
+// Parses `text` under JsonInputCheck: an InputError prefixed by `where` for what it refuses, a
+// Json::exception for invalid JSON.
+Json parse_checked(const std::string& where, const std::string& text) {
+  JsonInputCheck check(where);
+  return Json::parse(text, [&check](int depth, Json::parse_event_t event, Json& parsed) {
+    return check(depth, event, parsed);
+  });
+}
+
 // Parses `text`, read from `file`; nlohmann reports a syntax error's byte offset, which the
 // message turns into line and column.
 Json parse_json_text(const std::string& file, const std::string& text) {
   try {
-    return Json::parse(text);
+    return parse_checked(file, text);
   } catch (const Json::parse_error& e) {
     const size_t offset = std::min<size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
     const size_t line = 1 + std::count(text.begin(), text.begin() + offset, '\n');
@@ -330,17 +410,20 @@ Json parse_json_text(const std::string& file, const std::string& text) {
   }
 }
 
-std::string file_text(const std::ifstream& in) {
+// The text of a config or run file; `cannot_open` says why when it cannot be opened.
+std::string json_file_text(const std::string& file, const std::string& cannot_open) {
+  const std::string refusal = input_file_refusal(file, kMaxConfigBytes);
+  if (!refusal.empty()) throw InputError(file + ": " + refusal);
+  std::ifstream in(file);
+  if (!in) throw InputError(file + ": " + cannot_open);
   std::stringstream text;
   text << in.rdbuf();
   return text.str();
 }
 
 ConfigDocument load_config_file(const std::string& file, int depth) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file + ": cannot open config file");
   ConfigDocument doc;
-  doc.root = parse_json_text(file, file_text(in));
+  doc.root = parse_json_text(file, json_file_text(file, "cannot open config file"));
   if (!doc.root.is_object()) throw InputError(file + ": expected a JSON object at the top level");
   const size_t last_slash = file.find_last_of('/');
   const std::string file_directory =
@@ -349,15 +432,20 @@ ConfigDocument load_config_file(const std::string& file, int depth) {
     const Json& base_name = doc.root["extends"];
     if (!base_name.is_string() || base_name.get<std::string>().empty()) {
       throw InputError(fmt::format("{}: extends = {}: expected the path of a base config", file,
-                                   base_name.dump()));
+                                   excerpt(base_name.dump())));
     }
     if (depth >= 8)
       throw InputError(fmt::format("{}: extends: more than 8 levels (a cycle?)", file));
     std::string base_file = expand_environment(base_name.get<std::string>(), file + ": extends");
     if (base_file.front() != '/') base_file = file_directory + "/" + base_file;
+    const std::string refusal = input_file_refusal(base_file, kMaxConfigBytes);
+    if (!refusal.empty()) {
+      throw InputError(fmt::format("{}: extends = {}: {}: {}", file, excerpt(base_name.dump()),
+                                   excerpt(base_file), refusal));
+    }
     if (!std::ifstream(base_file)) {
-      throw InputError(
-          fmt::format("{}: extends = {}: cannot open {}", file, base_name.dump(), base_file));
+      throw InputError(fmt::format("{}: extends = {}: cannot open {}", file,
+                                   excerpt(base_name.dump()), excerpt(base_file)));
     }
     Json merged = load_config_file(base_file, depth + 1).root;
     doc.root.erase("extends");
@@ -384,9 +472,7 @@ ConfigDocument load_config_file(const std::string& file, int depth) {
 }  // namespace
 
 Json read_json_file(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file + ": cannot open");
-  return parse_json_text(file, file_text(in));
+  return parse_json_text(file, json_file_text(file, "cannot open"));
 }
 
 ConfigDocument load_config(const std::string& file) { return load_config_file(file, 0); }
@@ -398,23 +484,29 @@ void set_at_path(Json& root, const std::string& path, Json value, const std::str
   std::vector<std::string> parts;
   while (std::getline(segments, segment, '.')) parts.push_back(segment);
   if (parts.empty() || path.back() == '.') {
-    throw InputError(fmt::format("{}: empty path segment in '{}'", where, path));
+    throw InputError(fmt::format("{}: empty path segment in '{}'", where, excerpt(path)));
+  }
+  if (parts.size() > kMaxJsonDepth) {
+    throw InputError(fmt::format("{}: '{}' is {} levels deep; expected at most {}", where,
+                                 excerpt(path), parts.size(), kMaxJsonDepth));
   }
   for (const std::string& part : parts) {
     walked += (walked.empty() ? "" : ".") + part;
-    if (part.empty()) throw InputError(fmt::format("{}: empty path segment in '{}'", where, path));
+    if (part.empty()) {
+      throw InputError(fmt::format("{}: empty path segment in '{}'", where, excerpt(path)));
+    }
     if (node->is_array()) {
       char* end = nullptr;
       const long index = std::strtol(part.c_str(), &end, 10);
       if (*end != '\0' || index < 0 || static_cast<size_t>(index) >= node->size()) {
         throw InputError(fmt::format("{}: {} is a list of {} items; expected an index", where,
-                                     walked, node->size()));
+                                     excerpt(walked), node->size()));
       }
       node = &(*node)[static_cast<size_t>(index)];
     } else {
       if (node->is_null()) *node = Json::object();
       if (!node->is_object()) {
-        throw InputError(fmt::format("{}: {} is not an object", where, walked));
+        throw InputError(fmt::format("{}: {} is not an object", where, excerpt(walked)));
       }
       node = &(*node)[part];
     }
@@ -422,9 +514,9 @@ void set_at_path(Json& root, const std::string& path, Json value, const std::str
   *node = std::move(value);
 }
 
-Json parse_value(const std::string& text) {
+Json parse_value(const std::string& text, const std::string& where) {
   try {
-    return Json::parse(text);
+    return parse_checked(where, text);
   } catch (const Json::exception&) {
     return text;  // bare words are strings: --set agent.type=sac (and 1e999 is no number)
   }
@@ -433,11 +525,11 @@ Json parse_value(const std::string& text) {
 void apply_override(Json& root, const std::string& assignment, const std::string& flag) {
   const size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
-    throw InputError(
-        fmt::format("{} {}: expected path.to.key=VALUE (VALUE as JSON)", flag, assignment));
+    throw InputError(fmt::format("{} {}: expected path.to.key=VALUE (VALUE as JSON)", flag,
+                                 excerpt(assignment)));
   }
-  set_at_path(root, assignment.substr(0, eq), parse_value(assignment.substr(eq + 1)),
-              flag + " " + assignment);
+  const std::string where = flag + " " + excerpt(assignment);
+  set_at_path(root, assignment.substr(0, eq), parse_value(assignment.substr(eq + 1), where), where);
 }
 
 void apply_overrides(ConfigDocument& doc, const std::vector<std::string>& assignments,
@@ -446,7 +538,7 @@ void apply_overrides(ConfigDocument& doc, const std::vector<std::string>& assign
   for (const auto& assignment : assignments) {
     apply_override(doc.root, assignment, flag);
     origin->overrides.emplace_back(assignment.substr(0, assignment.find('=')),
-                                   flag + " " + assignment);
+                                   flag + " " + excerpt(assignment));
   }
   doc.origin = origin;
 }

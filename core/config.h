@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -12,6 +13,21 @@
 namespace guidedrl {
 
 using Json = nlohmann::json;
+
+// JSON deeper than this is refused: nothing the program reads nests more than a few levels, and
+// nlohmann's recursive copy, dump and merge would overflow the stack on a deep hostile document.
+constexpr size_t kMaxJsonDepth = 64;
+// The largest config (or run file) the program reads.
+constexpr uintmax_t kMaxConfigBytes = uintmax_t{16} << 20;
+
+// At most `max` characters of `text` (ending in "..." when cut), for quoting user text in a
+// one-line message.
+std::string excerpt(const std::string& text, size_t max = 80);
+
+// Why `file` is refused as an input of at most `max_bytes`, or "" when it is not: a directory, a
+// device or a FIFO (a read of which may never end) or a file larger than the cap. A missing file
+// is left to the caller's open, which names it in its own words.
+std::string input_file_refusal(const std::string& file, uintmax_t max_bytes);
 
 // Where a config came from: its file (for messages and relative paths).
 struct ConfigOrigin {
@@ -127,15 +143,18 @@ struct ConfigDocument {
 // lists and values replace, null deletes).
 ConfigDocument load_config(const std::string& file);
 
-// Reads a JSON file: InputError "FILE: cannot open", or "FILE:LINE:COLUMN: invalid JSON".
+// Reads a JSON file: InputError "FILE: cannot open", or "FILE:LINE:COLUMN: invalid JSON", or
+// "FILE: PATH: duplicate key", or a refusal of a file that is not regular, is larger than
+// kMaxConfigBytes or nests deeper than kMaxJsonDepth.
 Json read_json_file(const std::string& file);
 
 // Sets the value at a dotted path ("agent.hidden.0"), creating objects on the way. `where`
 // prefixes error messages (e.g. the flag and its argument).
 void set_at_path(Json& root, const std::string& path, Json value, const std::string& where);
 
-// A command-line value: JSON when it parses as JSON, else the text as a string.
-Json parse_value(const std::string& text);
+// A command-line value: JSON when it parses as JSON, else the text as a string. JSON nested deeper
+// than kMaxJsonDepth or with a duplicate key is an InputError prefixed by `where`.
+Json parse_value(const std::string& text, const std::string& where = "command-line value");
 
 // Applies one "--set path.to.key=JSON" override (the value parses as JSON, or is taken as a
 // string when it does not). `flag` names the flag in messages.
