@@ -10,6 +10,11 @@ namespace guidedrl {
 
 namespace {
 
+// RK4 steps per control period: more than 1e4 resolves no plant a control period can act on.
+constexpr double kMaxSubsteps = 1e4;
+// RK4 steps per episode (steps x substeps): 1e9 is about a minute of integration.
+constexpr double kMaxIntegrationSteps = 1e9;
+
 enum Signal { kTime, kX, kV, kAbsAcc, kGroundAcc, kForce, kForceRl, kForcePrior, kSignalCount };
 
 const std::vector<std::string>& duffing_signal_names() {
@@ -26,7 +31,7 @@ DuffingEnvOptions DuffingEnvOptions::from_config(ConfigReader& block) {
   o.plant.damping = block.number("damping", o.plant.damping);
   o.plant.stiffness = block.number("stiffness", o.plant.stiffness);
   o.plant.cubic_stiffness = block.number("cubic_stiffness", o.plant.cubic_stiffness);
-  o.dt = block.number("dt", o.dt, Range::positive());
+  o.dt = block.number("dt", o.dt, control_period_range());
   // Bounds a run's buffers can hold: 1e7 steps is 2 days of a record at 50 Hz.
   o.steps = static_cast<int>(block.integer("steps", o.steps, Range::closed(1, 1e7)));
   o.history = static_cast<int>(block.integer("history", o.history, Range::closed(1, 1000)));
@@ -42,7 +47,15 @@ DuffingEnvOptions DuffingEnvOptions::from_config(ConfigReader& block) {
   const std::string type = integrator.string("type", "rk4", {"rk4", "dopri5"});
   o.integrator = type == "rk4" ? Integrator::kRk4 : Integrator::kDormandPrince;
   if (o.integrator == Integrator::kRk4) {
-    o.substeps = static_cast<int>(integrator.integer("substeps", o.substeps, Range::at_least(1)));
+    o.substeps = static_cast<int>(
+        integrator.integer("substeps", o.substeps, Range::closed(1, kMaxSubsteps)));
+    if (static_cast<double>(o.steps) * o.substeps > kMaxIntegrationSteps) {
+      integrator.fail(
+          "substeps",
+          fmt::format("{} = {} control steps of {} substeps are more than {:g} RK4 "
+                      "steps per episode",
+                      block.key_path("steps"), o.steps, o.substeps, kMaxIntegrationSteps));
+    }
   } else {
     o.dopri.rtol = integrator.number("rtol", o.dopri.rtol, Range::positive());
     o.dopri.atol = integrator.number("atol", o.dopri.atol, Range::positive());
@@ -190,7 +203,7 @@ namespace {
 std::unique_ptr<Env> create(ConfigReader& block, std::shared_ptr<const Prior> prior) {
   const DuffingEnvOptions options = DuffingEnvOptions::from_config(block);
   ConfigReader motion = block.child("ground_motion", false);
-  auto source = make_ground_motion(motion);
+  auto source = make_ground_motion(motion, options.dt);
   return std::make_unique<DuffingEnv>(options, std::move(source), std::move(prior));
 }
 

@@ -8,8 +8,9 @@ namespace guidedrl {
 
 ControlledEnv build_controlled_env(ConfigReader env_block, ConfigReader prior_block) {
   PriorContext context;
-  if (env_block.has("dt"))
-    context.control_period = env_block.number("dt", std::nullopt, Range::positive());
+  if (env_block.has("dt")) {
+    context.control_period = env_block.number("dt", std::nullopt, control_period_range());
+  }
   if (!prior_block.has("type")) prior_block.string("type", "zero");
   ControlledEnv built;
   built.prior = make_prior(prior_block, context);

@@ -120,6 +120,16 @@ class ListSource : public GroundMotionSource {
   uint64_t draws_ = 0;
 };
 
+// Refuses a record sampled so finely against the control period that every control step would
+// integrate more than kMaxSamplesPerControlPeriod pieces.
+void check_sample_period(const ConfigReader& block, const std::string& key, double sample_period,
+                         std::optional<double> control_period) {
+  if (!control_period || *control_period / sample_period <= kMaxSamplesPerControlPeriod) return;
+  block.fail(key, fmt::format("sampled every {:g} s: more than {:g} samples per control period "
+                              "of {:g} s; resample the record",
+                              sample_period, kMaxSamplesPerControlPeriod, *control_period));
+}
+
 std::shared_ptr<const GroundMotionRecord> read_builtin(ConfigReader& block,
                                                        const std::string& path) {
   const std::string name = path.substr(8);
@@ -149,7 +159,9 @@ std::shared_ptr<const GroundMotionRecord> read_file(ConfigReader& block, const s
                "cannot tell the format from the extension (.csv or .at2); set format to "
                "\"csv\" or \"at2\"");
   }
-  if (!std::filesystem::exists(path)) block.fail("path", "file not found: " + path);
+  if (!std::filesystem::exists(path)) block.fail("path", "file not found: " + excerpt(path));
+  const std::string refusal = input_file_refusal(path, kMaxRecordFileBytes);
+  if (!refusal.empty()) block.fail("path", refusal);
   std::optional<double> dt;
   if (block.has("dt")) {
     if (*format == RecordFormat::kAt2) {
@@ -161,9 +173,11 @@ std::shared_ptr<const GroundMotionRecord> read_file(ConfigReader& block, const s
   return load_record(path, *format, dt);
 }
 
-std::unique_ptr<GroundMotionSource> make_record(ConfigReader& block, Interpolation interpolation) {
+std::unique_ptr<GroundMotionSource> make_record(ConfigReader& block, Interpolation interpolation,
+                                                std::optional<double> control_period) {
   const std::string path = block.path_value("path");
   auto record = path.rfind("builtin:", 0) == 0 ? read_builtin(block, path) : read_file(block, path);
+  check_sample_period(block, block.has("dt") ? "dt" : "path", record->dt, control_period);
   const RecordAdjustments adjustments = RecordAdjustments::from_config(block);
   if (!adjustments.empty()) {
     record = std::make_shared<const GroundMotionRecord>(adjustments.apply(*record, block));
@@ -171,14 +185,16 @@ std::unique_ptr<GroundMotionSource> make_record(ConfigReader& block, Interpolati
   return std::make_unique<RecordSource>(std::move(record), interpolation);
 }
 
-std::unique_ptr<GroundMotionSource> make_generator(ConfigReader& block,
-                                                   Interpolation interpolation) {
+std::unique_ptr<GroundMotionSource> make_generator(ConfigReader& block, Interpolation interpolation,
+                                                   std::optional<double> control_period) {
   const PerEpisode mode = read_per_episode(block, "random");
-  return std::make_unique<GeneratorSource>(KanaiTajimiOptions::from_config(block), mode,
-                                           interpolation);
+  const KanaiTajimiOptions options = KanaiTajimiOptions::from_config(block);
+  check_sample_period(block, "dt", options.dt, control_period);
+  return std::make_unique<GeneratorSource>(options, mode, interpolation);
 }
 
-std::unique_ptr<GroundMotionSource> make_list(ConfigReader& block, Interpolation interpolation) {
+std::unique_ptr<GroundMotionSource> make_list(ConfigReader& block, Interpolation interpolation,
+                                              std::optional<double> control_period) {
   const PerEpisode mode = read_per_episode(block, "cycle");
   const std::string expected =
       "expected a non-empty list of record or kanai_tajimi blocks, e.g. [{\"path\": \"a.AT2\"}]";
@@ -193,8 +209,8 @@ std::unique_ptr<GroundMotionSource> make_list(ConfigReader& block, Interpolation
       entry.fail("interpolation", "set interpolation on the list, for all its records");
     }
     const std::string type = entry.string("type", "record", {"record", "kanai_tajimi"});
-    entries.push_back(type == "record" ? make_record(entry, interpolation)
-                                       : make_generator(entry, interpolation));
+    entries.push_back(type == "record" ? make_record(entry, interpolation, control_period)
+                                       : make_generator(entry, interpolation, control_period));
     entry.done();
   }
   return std::make_unique<ListSource>(std::move(entries), mode, interpolation);
@@ -202,13 +218,14 @@ std::unique_ptr<GroundMotionSource> make_list(ConfigReader& block, Interpolation
 
 }  // namespace
 
-std::unique_ptr<GroundMotionSource> make_ground_motion(ConfigReader& block) {
+std::unique_ptr<GroundMotionSource> make_ground_motion(ConfigReader& block,
+                                                       std::optional<double> control_period) {
   const std::string type = block.string("type", "record", {"record", "kanai_tajimi", "list"});
   const Interpolation interpolation = read_interpolation(block);
-  std::unique_ptr<GroundMotionSource> source = type == "record" ? make_record(block, interpolation)
-                                               : type == "kanai_tajimi"
-                                                   ? make_generator(block, interpolation)
-                                                   : make_list(block, interpolation);
+  std::unique_ptr<GroundMotionSource> source =
+      type == "record"         ? make_record(block, interpolation, control_period)
+      : type == "kanai_tajimi" ? make_generator(block, interpolation, control_period)
+                               : make_list(block, interpolation, control_period);
   block.done();
   return source;
 }

@@ -2,12 +2,21 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/config.h"
 
 namespace guidedrl {
+
+// The most samples a record (read, padded or generated) may hold: 800 MB of samples is surely a
+// wrong dt, duration or file.
+constexpr double kMaxRecordSamples = 1e8;
+// The most record samples per control period. The env integrates a control step piece by piece
+// between samples (and on after the record ends), so this bounds the work of every step; 1e4 is
+// a 500 kHz record at the quickstart's 50 Hz control, far finer than any accelerogram.
+constexpr double kMaxSamplesPerControlPeriod = 1e4;
 
 // A ground-acceleration history sampled at a fixed period.
 struct GroundMotionRecord {
@@ -47,7 +56,9 @@ class GroundMotionSource {
 //   "list": `records`, a list of record and generator blocks.
 // `per_episode` ("fixed" | "cycle" | "random"; default "random" for a generator, "cycle" for a
 // list) picks each episode's realisation or list entry; `interpolation` ("linear" | "hold") is
-// set once per block.
-std::unique_ptr<GroundMotionSource> make_ground_motion(ConfigReader& block);
+// set once per block. With a `control_period`, a record or generator sampled more than
+// kMaxSamplesPerControlPeriod times per control period is refused.
+std::unique_ptr<GroundMotionSource> make_ground_motion(
+    ConfigReader& block, std::optional<double> control_period = std::nullopt);
 
 }  // namespace guidedrl

@@ -12,8 +12,6 @@ namespace guidedrl {
 
 namespace {
 
-constexpr double kMaxSamples = 1e8;  // 800 MB of samples: surely a wrong dt or duration
-
 // Box-Muller on std::mt19937_64: unlike std::normal_distribution, the same on every standard
 // library, so records are reproducible across platforms.
 class StandardNormal {
@@ -101,9 +99,9 @@ KanaiTajimiOptions KanaiTajimiOptions::from_config(ConfigReader& block) {
 
   o.dt = block.number("dt", o.dt, Range::positive());
   o.duration = block.number("duration", o.duration, Range::positive());
-  if (o.duration / o.dt > kMaxSamples) {
+  if (o.duration / o.dt > kMaxRecordSamples) {
     block.fail("duration", fmt::format("{} s at dt = {} s would be more than {:g} samples",
-                                       o.duration, o.dt, kMaxSamples));
+                                       o.duration, o.dt, kMaxRecordSamples));
   }
   if (o.duration < o.dt) block.fail("duration", fmt::format("expected at least dt = {} s", o.dt));
   ConfigReader envelope = block.child("envelope");

@@ -35,17 +35,18 @@ GroundMotionRecord RecordAdjustments::apply(const GroundMotionRecord& record,
                                             const ConfigReader& block) const {
   GroundMotionRecord out = record;
   if (window) {
-    const long last_sample = static_cast<long>(record.accel.size()) - 1;
-    const long first = static_cast<long>(std::ceil(window->first / record.dt - 1e-9));
-    const long last =
-        std::min(last_sample, static_cast<long>(std::floor(window->second / record.dt + 1e-9)));
+    // Sample indices stay doubles until checked: a window far beyond the record overflows long.
+    const double last_sample = static_cast<double>(record.accel.size()) - 1;
+    const double first = std::ceil(window->first / record.dt - 1e-9);
+    const double last = std::min(last_sample, std::floor(window->second / record.dt + 1e-9));
     if (last - first < 1) {
       block.fail("window",
                  fmt::format("holds fewer than 2 samples of the record \"{}\" ({} s long, "
                              "dt = {} s)",
                              record.name, record.duration(), record.dt));
     }
-    out.accel.assign(record.accel.begin() + first, record.accel.begin() + last + 1);
+    out.accel.assign(record.accel.begin() + static_cast<long>(first),
+                     record.accel.begin() + static_cast<long>(last) + 1);
   }
   double factor = scale;
   if (target_pga) {
@@ -59,8 +60,13 @@ GroundMotionRecord RecordAdjustments::apply(const GroundMotionRecord& record,
     for (double& value : out.accel) value *= factor;
   }
   if (pad_to_duration && out.duration() < *pad_to_duration) {
-    const auto samples = static_cast<size_t>(std::ceil(*pad_to_duration / out.dt - 1e-9)) + 1;
-    out.accel.resize(samples, 0.0);
+    const double samples = std::ceil(*pad_to_duration / out.dt - 1e-9) + 1;
+    if (samples > kMaxRecordSamples) {
+      block.fail("pad_to_duration",
+                 fmt::format("{} s at the record's dt = {} s would be more than {:g} samples",
+                             *pad_to_duration, out.dt, kMaxRecordSamples));
+    }
+    out.accel.resize(static_cast<size_t>(samples), 0.0);
   }
   return out;
 }

@@ -44,6 +44,8 @@ std::string upper(std::string text) {
 }
 
 std::ifstream open_record(const std::string& path) {
+  const std::string refusal = input_file_refusal(path, kMaxRecordFileBytes);
+  if (!refusal.empty()) throw InputError(path + ": " + refusal);
   std::ifstream in(path);
   if (!in) throw InputError(path + ": ground-motion record not found or not readable");
   return in;
@@ -61,14 +63,15 @@ double at2_unit_scale(const std::string& path, const std::string& header) {
   const std::string text = upper(header);
   if (text.find("VELOCITY") != std::string::npos ||
       text.find("DISPLACEMENT") != std::string::npos) {
-    throw InputError(fmt::format("{}:3: \"{}\" is not an acceleration record", path, header));
+    throw InputError(
+        fmt::format("{}:3: \"{}\" is not an acceleration record", path, excerpt(header)));
   }
   const size_t at = text.find("UNITS OF");
   if (at == std::string::npos) {
     throw InputError(
         fmt::format("{}:3: \"{}\" names no units; expected \"... UNITS OF <unit>\" "
                     "with one of {}",
-                    path, header, accepted));
+                    path, excerpt(header), accepted));
   }
   std::istringstream rest(text.substr(at + 8));
   std::string unit;
@@ -78,7 +81,7 @@ double at2_unit_scale(const std::string& path, const std::string& header) {
     if (known.first == unit) return known.second;
   }
   throw InputError(
-      fmt::format("{}:3: unknown unit \"{}\"; accepted units: {}", path, unit, accepted));
+      fmt::format("{}:3: unknown unit \"{}\"; accepted units: {}", path, excerpt(unit), accepted));
 }
 
 // NPTS and DT from the 4th header line, in the NGA-West2 layout "NPTS=   5372, DT=   .0100 SEC"
@@ -101,7 +104,11 @@ std::pair<long, double> at2_size(const std::string& path, const std::string& hea
     throw InputError(
         fmt::format("{}:4: \"{}\": expected \"NPTS= n, DT= x SEC\" (or \"n x NPTS, "
                     "DT\") with n >= 2 and x > 0",
-                    path, header));
+                    path, excerpt(header)));
+  }
+  if (count > kMaxRecordSamples) {
+    throw InputError(fmt::format("{}:4: \"{}\": NPTS is more than {:g} samples", path,
+                                 excerpt(header), kMaxRecordSamples));
   }
   return {count, period};
 }
@@ -146,7 +153,8 @@ GroundMotionRecord read_csv_record(const std::string& path, std::optional<double
     std::vector<double> values(cells.size());
     for (size_t c = 0; c < cells.size(); ++c) {
       if (!parse_number(cells[c], &values[c])) {
-        throw InputError(fmt::format("{}:{}: \"{}\" is not a number", path, line_number, cells[c]));
+        throw InputError(
+            fmt::format("{}:{}: \"{}\" is not a number", path, line_number, excerpt(cells[c])));
       }
     }
     if (columns == 2) {
@@ -154,6 +162,10 @@ GroundMotionRecord read_csv_record(const std::string& path, std::optional<double
       time_lines.push_back(line_number);
     }
     record.accel.push_back(values.back());
+    if (record.accel.size() > kMaxRecordSamples) {
+      throw InputError(
+          fmt::format("{}:{}: more than {:g} samples", path, line_number, kMaxRecordSamples));
+    }
   }
   if (record.accel.size() < 2) {
     throw InputError(path + ": empty record (needs at least 2 samples)");
@@ -207,7 +219,10 @@ GroundMotionRecord read_at2_record(const std::string& path) {
   GroundMotionRecord record;
   record.name = std::filesystem::path(path).stem().string();
   record.dt = dt;
-  record.accel.reserve(static_cast<size_t>(count));
+  // Each value takes at least two bytes (a digit and a separator): a short file claiming a large
+  // NPTS reserves no more than it can hold.
+  record.accel.reserve(
+      std::min(static_cast<size_t>(count), std::filesystem::file_size(path) / 2 + 1));
   std::string line;
   for (size_t line_number = 5; std::getline(in, line); ++line_number) {
     // strtod in a loop also splits fixed-width fields that touch ("1.0E-03-2.0E-03").
