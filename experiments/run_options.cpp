@@ -9,23 +9,37 @@ namespace guidedrl {
 
 namespace {
 
+// A run of a million episodes is weeks of training at the quickstart's 1000 steps each; an
+// evaluation period beyond it is never reached.
+constexpr double kMaxEpisodes = 1e6;
+// Gradient updates per env step: far beyond the ratios in use (1 to 20), each is a full update.
+constexpr double kMaxUpdatesPerStep = 1000;
+
+// The string at `key` of a block not read yet, or `fallback` when it holds none (its reader
+// reports a value of the wrong type).
+std::string string_or(const Json& block, const std::string& key, const std::string& fallback) {
+  const auto it = block.find(key);
+  return it != block.end() && it->is_string() ? it->get<std::string>() : fallback;
+}
+
 // A readable default name for a record block: builtin name, file stem, or generator + seed.
 std::string record_name(const Json& ground_motion, size_t index) {
-  const std::string path = ground_motion.value("path", "");
+  const std::string path = string_or(ground_motion, "path", "");
   if (path.rfind("builtin:", 0) == 0) return path.substr(8);
   if (!path.empty()) return std::filesystem::path(path).stem().string();
-  return fmt::format("{}_{}", ground_motion.value("type", "record"), index);
+  return fmt::format("{}_{}", string_or(ground_motion, "type", "record"), index);
 }
 
 }  // namespace
 
 TrainOptions TrainOptions::from_config(ConfigReader& block) {
   TrainOptions o;
-  o.episodes = static_cast<int>(block.integer("episodes", o.episodes, Range::at_least(1)));
+  o.episodes =
+      static_cast<int>(block.integer("episodes", o.episodes, Range::closed(1, kMaxEpisodes)));
   o.learning_starts =
       block.integer("learning_starts", o.learning_starts, Range::exact_non_negative());
   o.updates_per_step = static_cast<int>(
-      block.integer("updates_per_step", o.updates_per_step, Range::non_negative()));
+      block.integer("updates_per_step", o.updates_per_step, Range::closed(0, kMaxUpdatesPerStep)));
   o.store = block.string("store", o.store, {"step", "episode_end"});
   o.checkpoint_every =
       static_cast<int>(block.integer("checkpoint_every", o.checkpoint_every, Range::at_least(1)));
@@ -77,7 +91,7 @@ std::vector<EvalRecord> read_eval_records(ConfigReader& block, const std::string
 
 EvalOptions EvalOptions::from_config(ConfigReader& block, const Json& training_ground_motion) {
   EvalOptions o;
-  o.every = static_cast<int>(block.integer("every", o.every, Range::at_least(1)));
+  o.every = static_cast<int>(block.integer("every", o.every, Range::closed(1, kMaxEpisodes)));
   if (block.has("records")) {
     o.records = read_eval_records(block, "records");
   } else {

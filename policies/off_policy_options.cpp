@@ -4,15 +4,42 @@
 
 namespace guidedrl {
 
+namespace {
+
+// A batch beyond 65536 transitions is no minibatch, and its passes' activations grow with it.
+constexpr double kMaxBatchSize = 65536;
+constexpr double kMaxReplayCapacity = 1e8;
+// The replay buffer reserves its whole capacity when the agent is built: 16 GiB is more than a
+// workstation gives one run.
+constexpr double kMaxReplayBytes = 16.0 * (1 << 30);
+
+// The bytes the replay buffer holds per transition: observation, action, next observation,
+// reward, cost and done as floats, and its sampling order as a 64-bit index.
+double replay_bytes_per_transition(const AgentSpec& spec) {
+  return 4.0 * (2 * spec.observation_dim + spec.action_dim + 3) + 8.0;
+}
+
+}  // namespace
+
 OffPolicyOptions OffPolicyOptions::from_config(ConfigReader& block,
-                                               const OffPolicyOptions& defaults, int action_dim) {
+                                               const OffPolicyOptions& defaults,
+                                               const AgentSpec& spec) {
+  const int action_dim = spec.action_dim;
   OffPolicyOptions o;
   o.action_scale = block.number("action_scale", defaults.action_scale, Range::positive());
   o.gamma = block.number("gamma", defaults.gamma, Range::closed(0.0, 1.0));
   o.tau = block.number("tau", defaults.tau, Range::closed(0.0, 1.0));
-  o.batch_size = block.integer("batch_size", defaults.batch_size, Range::at_least(1));
-  o.replay_capacity =
-      block.integer("replay_capacity", defaults.replay_capacity, Range::at_least(1));
+  o.batch_size = block.integer("batch_size", defaults.batch_size, Range::closed(1, kMaxBatchSize));
+  o.replay_capacity = block.integer("replay_capacity", defaults.replay_capacity,
+                                    Range::closed(1, kMaxReplayCapacity));
+  const double replay_bytes = o.replay_capacity * replay_bytes_per_transition(spec);
+  if (replay_bytes > kMaxReplayBytes) {
+    block.fail(
+        "replay_capacity",
+        fmt::format("{} transitions of {:g} bytes need {:.1f} GiB; expected at most {:g} GiB",
+                    o.replay_capacity, replay_bytes_per_transition(spec), replay_bytes / (1 << 30),
+                    kMaxReplayBytes / (1 << 30)));
+  }
   if (o.replay_capacity < o.batch_size) {
     block.fail("replay_capacity", fmt::format("expected an integer >= {} = {}",
                                               block.key_path("batch_size"), o.batch_size));

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 
+#include "core/agent.h"
 #include "core/config.h"
 #include "policies/networks/mlp.h"
 #include "policies/networks/squashed_gaussian_actor.h"
@@ -31,10 +32,10 @@ struct OffPolicyOptions {
   bool learn_entropy_weight = true;
   double target_entropy = -1.0;  // H̄; the default is -action_dim
 
-  // Reads the shared keys of an agent block, falling back to `defaults` (whose target_entropy
-  // is replaced by -action_dim).
+  // Reads the shared keys of an agent block for an agent of `spec`, falling back to `defaults`
+  // (whose target_entropy is replaced by -action_dim).
   static OffPolicyOptions from_config(ConfigReader& block, const OffPolicyOptions& defaults,
-                                      int action_dim);
+                                      const AgentSpec& spec);
 };
 
 }  // namespace guidedrl

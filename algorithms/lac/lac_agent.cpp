@@ -33,9 +33,9 @@ OffPolicyOptions LacOptions::defaults() {
   return d;
 }
 
-LacOptions LacOptions::from_config(ConfigReader& block, int action_dim) {
+LacOptions LacOptions::from_config(ConfigReader& block, const AgentSpec& spec) {
   LacOptions o;
-  o.common = OffPolicyOptions::from_config(block, defaults(), action_dim);
+  o.common = OffPolicyOptions::from_config(block, defaults(), spec);
   o.alpha3 = block.number("alpha3", o.alpha3, Range::non_negative());
   o.lambda = block.number("lambda", o.lambda, Range::closed(0.0, 1.0));
   return o;
@@ -97,7 +97,7 @@ LacAgent::LacAgent(const AgentSpec& spec, const LacOptions& options)
 }
 
 std::unique_ptr<Agent> LacAgent::create(ConfigReader& block, const AgentSpec& spec) {
-  return std::make_unique<LacAgent>(spec, LacOptions::from_config(block, spec.action_dim));
+  return std::make_unique<LacAgent>(spec, LacOptions::from_config(block, spec));
 }
 
 namespace {

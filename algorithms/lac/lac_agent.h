@@ -21,7 +21,7 @@ struct LacOptions {
 
   // The paper's values, with its released code's where the two differ (paper-method §6).
   static OffPolicyOptions defaults();
-  static LacOptions from_config(ConfigReader& block, int action_dim);
+  static LacOptions from_config(ConfigReader& block, const AgentSpec& spec);
 };
 
 // Critic target y = c + γ (1 - d) L'(s', a''), each of the n rows.

@@ -10,9 +10,9 @@
 
 namespace guidedrl {
 
-SacOptions SacOptions::from_config(ConfigReader& block, int action_dim) {
+SacOptions SacOptions::from_config(ConfigReader& block, const AgentSpec& spec) {
   SacOptions o;
-  o.common = OffPolicyOptions::from_config(block, OffPolicyOptions{}, action_dim);
+  o.common = OffPolicyOptions::from_config(block, OffPolicyOptions{}, spec);
   return o;
 }
 
@@ -60,7 +60,7 @@ SacAgent::SacAgent(const AgentSpec& spec, const SacOptions& options)
 }
 
 std::unique_ptr<Agent> SacAgent::create(ConfigReader& block, const AgentSpec& spec) {
-  return std::make_unique<SacAgent>(spec, SacOptions::from_config(block, spec.action_dim));
+  return std::make_unique<SacAgent>(spec, SacOptions::from_config(block, spec));
 }
 
 UpdateStats SacAgent::update() {

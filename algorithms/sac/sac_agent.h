@@ -18,7 +18,7 @@ namespace guidedrl {
 struct SacOptions {
   OffPolicyOptions common;
 
-  static SacOptions from_config(ConfigReader& block, int action_dim);
+  static SacOptions from_config(ConfigReader& block, const AgentSpec& spec);
 };
 
 // Soft target y = r + γ (1 - d) (min(Q̄1, Q̄2)(s', a') - β_H log π(a'|s')), each of the n rows.

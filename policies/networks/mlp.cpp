@@ -1,10 +1,17 @@
 #include "policies/networks/mlp.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 
 namespace guidedrl {
 
 namespace {
+
+// A layer wider than 4096 or a network deeper than 16 hidden layers is far beyond a controller's
+// needs, and its updates' work and memory grow with width squared times depth.
+constexpr double kMaxWidth = 4096;
+constexpr size_t kMaxHiddenLayers = 16;
 
 const std::vector<std::string> kActivationNames = {"leaky_relu", "relu", "tanh"};
 const std::vector<std::string> kInitializationNames = {"torch_default", "xavier_uniform",
@@ -53,13 +60,17 @@ MlpOptions MlpOptions::from_config(ConfigReader& block, const MlpOptions& defaul
   MlpOptions o;
   const std::vector<double> widths =
       block.numbers("widths", std::vector<double>(defaults.widths.begin(), defaults.widths.end()),
-                    std::nullopt, Range::at_least(1));
+                    std::nullopt, Range::closed(1, kMaxWidth));
   o.widths.clear();
   for (double w : widths) {
     if (std::floor(w) != w) block.fail("widths", "expected a list of positive integers");
     o.widths.push_back(static_cast<int64_t>(w));
   }
   if (o.widths.empty()) block.fail("widths", "expected at least one hidden layer width");
+  if (o.widths.size() > kMaxHiddenLayers) {
+    block.fail("widths", fmt::format("{} hidden layers; expected at most {}", o.widths.size(),
+                                     kMaxHiddenLayers));
+  }
   const std::string fallback = kActivationNames[static_cast<size_t>(defaults.activation)];
   const std::string name = block.string("activation", fallback, kActivationNames);
   o.activation = static_cast<Activation>(
