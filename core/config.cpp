@@ -410,9 +410,10 @@ Json parse_json_text(const std::string& file, const std::string& text) {
   }
 }
 
-// The text of a config or run file; `cannot_open` says why when it cannot be opened.
-std::string json_file_text(const std::string& file, const std::string& cannot_open) {
-  const std::string refusal = input_file_refusal(file, kMaxConfigBytes);
+// The text of a JSON file of at most `max_bytes`; `cannot_open` says why when it cannot be opened.
+std::string json_file_text(const std::string& file, uintmax_t max_bytes,
+                           const std::string& cannot_open) {
+  const std::string refusal = input_file_refusal(file, max_bytes);
   if (!refusal.empty()) throw InputError(file + ": " + refusal);
   std::ifstream in(file);
   if (!in) throw InputError(file + ": " + cannot_open);
@@ -423,7 +424,8 @@ std::string json_file_text(const std::string& file, const std::string& cannot_op
 
 ConfigDocument load_config_file(const std::string& file, int depth) {
   ConfigDocument doc;
-  doc.root = parse_json_text(file, json_file_text(file, "cannot open config file"));
+  doc.root =
+      parse_json_text(file, json_file_text(file, kMaxConfigBytes, "cannot open config file"));
   if (!doc.root.is_object()) throw InputError(file + ": expected a JSON object at the top level");
   const size_t last_slash = file.find_last_of('/');
   const std::string file_directory =
@@ -472,7 +474,7 @@ ConfigDocument load_config_file(const std::string& file, int depth) {
 }  // namespace
 
 Json read_json_file(const std::string& file) {
-  return parse_json_text(file, json_file_text(file, "cannot open"));
+  return parse_json_text(file, json_file_text(file, kMaxJsonFileBytes, "cannot open"));
 }
 
 ConfigDocument load_config(const std::string& file) { return load_config_file(file, 0); }

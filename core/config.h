@@ -17,8 +17,10 @@ using Json = nlohmann::json;
 // JSON deeper than this is refused: nothing the program reads nests more than a few levels, and
 // nlohmann's recursive copy, dump and merge would overflow the stack on a deep hostile document.
 constexpr size_t kMaxJsonDepth = 64;
-// The largest config (or run file) the program reads.
+// The largest config the program reads, and the largest JSON file it wrote itself (a run's
+// trainer.json keeps some 150 bytes per episode: 1e6 episodes fit).
 constexpr uintmax_t kMaxConfigBytes = uintmax_t{16} << 20;
+constexpr uintmax_t kMaxJsonFileBytes = uintmax_t{256} << 20;
 
 // At most `max` characters of `text` (ending in "..." when cut), for quoting user text in a
 // one-line message.
@@ -145,7 +147,7 @@ ConfigDocument load_config(const std::string& file);
 
 // Reads a JSON file: InputError "FILE: cannot open", or "FILE:LINE:COLUMN: invalid JSON", or
 // "FILE: PATH: duplicate key", or a refusal of a file that is not regular, is larger than
-// kMaxConfigBytes or nests deeper than kMaxJsonDepth.
+// kMaxJsonFileBytes or nests deeper than kMaxJsonDepth.
 Json read_json_file(const std::string& file);
 
 // Sets the value at a dotted path ("agent.hidden.0"), creating objects on the way. `where`
