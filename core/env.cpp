@@ -14,6 +14,16 @@ const std::vector<std::string>& required_signals() {
   return names;
 }
 
+double read_control_period(ConfigReader& block, std::optional<double> fallback) {
+  constexpr double kMaxControlPeriod = 1e3;
+  const double dt = block.number("dt", fallback, Range::positive());
+  if (dt > kMaxControlPeriod) {
+    block.fail("dt", fmt::format("expected a number {}",
+                                 Range{0.0, kMaxControlPeriod, true, false}.describe()));
+  }
+  return dt;
+}
+
 int signal_index(const std::vector<std::string>& names, const std::string& name,
                  const std::string& where) {
   const auto it = std::find(names.begin(), names.end(), name);

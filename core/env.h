@@ -76,9 +76,9 @@ const std::vector<std::string>& required_signals();
 int signal_index(const std::vector<std::string>& names, const std::string& name,
                  const std::string& where);
 
-// The control periods (env.dt) an env accepts: a period beyond 1000 s controls no structure, and
-// the work of a control step grows with its length.
-inline Range control_period_range() { return {0.0, 1e3, true, false}; }
+// Reads a control period (env.dt): > 0 and at most 1000 s, as a period beyond it controls no
+// structure and the work of a control step grows with its length.
+double read_control_period(ConfigReader& block, std::optional<double> fallback);
 
 using EnvRegistry = Registry<Env, std::shared_ptr<const Prior>>;
 

@@ -31,7 +31,7 @@ DuffingEnvOptions DuffingEnvOptions::from_config(ConfigReader& block) {
   o.plant.damping = block.number("damping", o.plant.damping);
   o.plant.stiffness = block.number("stiffness", o.plant.stiffness);
   o.plant.cubic_stiffness = block.number("cubic_stiffness", o.plant.cubic_stiffness);
-  o.dt = block.number("dt", o.dt, control_period_range());
+  o.dt = read_control_period(block, o.dt);
   // Bounds a run's buffers can hold: 1e7 steps is 2 days of a record at 50 Hz.
   o.steps = static_cast<int>(block.integer("steps", o.steps, Range::closed(1, 1e7)));
   o.history = static_cast<int>(block.integer("history", o.history, Range::closed(1, 1000)));

@@ -9,7 +9,7 @@ namespace guidedrl {
 ControlledEnv build_controlled_env(ConfigReader env_block, ConfigReader prior_block) {
   PriorContext context;
   if (env_block.has("dt")) {
-    context.control_period = env_block.number("dt", std::nullopt, control_period_range());
+    context.control_period = read_control_period(env_block, std::nullopt);
   }
   if (!prior_block.has("type")) prior_block.string("type", "zero");
   ControlledEnv built;
