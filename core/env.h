@@ -76,6 +76,10 @@ const std::vector<std::string>& required_signals();
 int signal_index(const std::vector<std::string>& names, const std::string& name,
                  const std::string& where);
 
+// Reads a control period (env.dt): > 0 and at most 1000 s, as a period beyond it controls no
+// structure and the work of a control step grows with its length.
+double read_control_period(ConfigReader& block, std::optional<double> fallback);
+
 using EnvRegistry = Registry<Env, std::shared_ptr<const Prior>>;
 
 inline std::unique_ptr<Env> make_env(ConfigReader& block, std::shared_ptr<const Prior> prior) {
