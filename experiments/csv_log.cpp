@@ -15,10 +15,6 @@ namespace guidedrl {
 
 namespace {
 
-std::string shortened(const std::string& text) {
-  return text.size() > 60 ? text.substr(0, 60) + "..." : text;
-}
-
 bool is_number(const std::string& cell) {
   char* end = nullptr;
   std::strtod(cell.c_str(), &end);
@@ -38,12 +34,12 @@ std::string row_fault(const std::string& line, size_t row, const std::vector<std
     const bool text = std::find(rules.text_columns.begin(), rules.text_columns.end(), columns[i]) !=
                       rules.text_columns.end();
     if (!cell.empty() && !text && !is_number(cell)) {
-      return fmt::format("{} = \"{}\" is not a number", columns[i], shortened(cell));
+      return fmt::format("{} = \"{}\" is not a number", columns[i], excerpt(cell));
     }
   }
   if (rules.episode_column && (*cells)[*rules.episode_column] != std::to_string(row)) {
     return fmt::format("episode \"{}\" where episode {} belongs",
-                       shortened((*cells)[*rules.episode_column]), row);
+                       excerpt((*cells)[*rules.episode_column]), row);
   }
   return "";
 }
@@ -73,7 +69,7 @@ std::string CsvLog::kept_on_resume(const std::string& path, const std::vector<st
   for (; lines < preamble_lines + 1 + keep_rows && std::getline(in, line); ++lines) {
     if (lines == preamble_lines && line != header) {
       throw InputError(fmt::format("{}:{}: \"{}\" where the header \"{}\" belongs ({})", path,
-                                   lines + 1, shortened(line), shortened(header), remedy));
+                                   lines + 1, excerpt(line), excerpt(header), remedy));
     }
     if (lines > preamble_lines) {
       const std::string fault = row_fault(line, lines - preamble_lines, columns, rules);

@@ -9,6 +9,7 @@
 #include <new>
 #include <string>
 
+#include "core/config.h"
 #include "core/error.h"
 #include "experiments/cli/command.h"
 #include "policies/networks/dense_kernels.h"
@@ -34,14 +35,15 @@ std::string parse_message(const CLI::App& app, const CLI::ParseError& e) {
   }
   const auto remaining = level->remaining();
   const bool missing_command = level->get_require_subcommand_min() > 0;
-  if (!missing_command || remaining.empty()) return e.what();
-  if (remaining.front().rfind("-", 0) == 0) return "\"" + remaining.front() + "\": unknown option";
+  // CLI11 quotes the argument it refuses: at most a few lines' worth of it is echoed.
+  if (!missing_command || remaining.empty()) return guidedrl::excerpt(e.what(), 240);
+  const std::string word = guidedrl::excerpt(remaining.front());
+  if (word.rfind("-", 0) == 0) return "\"" + word + "\": unknown option";
   std::vector<std::string> names;
   for (const CLI::App* sub : level->get_subcommands([](const CLI::App*) { return true; })) {
     names.push_back(sub->get_name());
   }
-  return fmt::format("\"{}\": no such command; commands: {}", remaining.front(),
-                     fmt::join(names, ", "));
+  return fmt::format("\"{}\": no such command; commands: {}", word, fmt::join(names, ", "));
 }
 
 }  // namespace

@@ -186,6 +186,17 @@ std::string mutated_record(std::mt19937& random, const TempDir& dir, int index) 
   return path;
 }
 
+// The first bytes of a regular file (what a failure message shows of a record); the path alone
+// for anything else, which reading could block on or never finish.
+std::string head_of(const std::string& path, size_t bytes) {
+  if (!fs::is_regular_file(path)) return path;
+  std::ifstream in(path, std::ios::binary);
+  std::string head(bytes, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(bytes));
+  head.resize(static_cast<size_t>(in.gcount()));
+  return head;
+}
+
 // Runs one case and checks its ending.
 void check_case(const std::string& args, const std::string& out, const std::string& what) {
   INFO(what);
@@ -230,7 +241,7 @@ void fuzz_records(uint32_t seed, int cases) {
     write_text(config_path, config.dump());
     const std::string out = dir.file("sim" + std::to_string(i));
     check_case("simulate " + config_path + " --out " + out + " --no-timeseries", out,
-               "record: " + read_text(record).substr(0, 200));
+               "record: " + head_of(record, 200));
   }
 }
 
