@@ -3,7 +3,9 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "core/config.h"
 #include "core/registry.h"
@@ -46,6 +48,14 @@ class Agent {
   virtual UpdateStats update() = 0;
   // The fewest stored transitions update() works with (e.g. a batch drawn without replacement).
   virtual int64_t minimum_transitions() const { return 1; }
+  // The stats progress.csv reports, in its column order, each averaged over an episode's updates
+  // (an empty cell where the updates did not report it). Fixed before training starts.
+  virtual std::vector<std::string> stat_names() const { return {}; }
+  // Which implementation of the update trains it ("fused" for a hand-written one), for
+  // summary.json's agent_backend and log.txt.
+  virtual std::string backend() const { return "autograd"; }
+  // Floating-point operations of one update(), where the agent counts them (for benchmarks).
+  virtual std::optional<double> update_flops() const { return std::nullopt; }
 
   // Everything needed to continue training identically: networks, targets, optimisers,
   // scalars, replay buffer and random states.

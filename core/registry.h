@@ -50,7 +50,7 @@ class Registry {
 #define GUIDEDRL_CONCAT(a, b) GUIDEDRL_CONCAT_INNER(a, b)
 
 // Registers `factory` under `name` in `RegistryType` at program start. Use once per component,
-// in its .cpp file: GUIDEDRL_REGISTER(AgentRegistry, "lac", &LacAgent::create);
+// in its .cpp file: GUIDEDRL_REGISTER(AgentRegistry, "myalgo", &MyAlgoAgent::create);
 #define GUIDEDRL_REGISTER(RegistryType, name, factory)                                 \
   static const bool GUIDEDRL_CONCAT(guidedrl_registered_, __LINE__) [[maybe_unused]] = \
       ::guidedrl::RegistryType::instance().add(name, factory)

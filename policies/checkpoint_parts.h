@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <functional>
 #include <string>
 
 namespace guidedrl {
@@ -22,5 +23,18 @@ void read_part(torch::serialize::InputArchive& archive, const std::string& key, 
   archive.read(key, child);
   part.load(child);
 }
+
+// A named part of an agent's checkpoint, whatever its type; it refers to `part`, which must
+// outlive it (an agent's member).
+struct CheckpointPart {
+  std::function<void(torch::serialize::OutputArchive&)> write;
+  std::function<void(torch::serialize::InputArchive&)> read;
+
+  template <class Part>
+  static CheckpointPart of(const std::string& key, Part& part) {
+    return {[&part, key](torch::serialize::OutputArchive& a) { write_part(a, key, part); },
+            [&part, key](torch::serialize::InputArchive& a) { read_part(a, key, part); }};
+  }
+};
 
 }  // namespace guidedrl

@@ -12,7 +12,6 @@
 #include "core/error.h"
 #include "core/files.h"
 #include "core/seeding.h"
-#include "policies/checkpoint_parts.h"
 #include "policies/networks/actor_export.h"
 
 namespace guidedrl {
@@ -29,15 +28,16 @@ torch::Generator agent_generator(uint64_t seed, std::string_view stream) {
   return at::make_generator<at::CPUGeneratorImpl>(derive_seed(seed, stream));
 }
 
-OffPolicyAgent::OffPolicyAgent(const AgentSpec& spec, const OffPolicyOptions& options)
+OffPolicyAgent::OffPolicyAgent(const AgentSpec& spec, const OffPolicyOptions& options,
+                               std::string algorithm)
     : spec_(spec),
       options_(options),
       exploration_generator_(agent_generator(spec.seed, "exploration")),
       learning_generator_(agent_generator(spec.seed, "learning")),
       actor_(spec.observation_dim, spec.action_dim, options.actor),
-      actor_optimizer_(*actor_, options.lr_actor),
       entropy_weight_(options.entropy_weight, options.lr_actor),
       replay_(options.replay_capacity, spec.observation_dim, spec.action_dim, options.batch_size),
+      algorithm_(std::move(algorithm)),
       single_actor_(*actor_),
       mean_(spec.action_dim),
       log_std_(spec.action_dim),
@@ -73,12 +73,14 @@ void OffPolicyAgent::observe(const Transition& t) {
   ++observed_steps_;
 }
 
-double OffPolicyAgent::apply_learning_rate_decay(FlatAdam& critic_optimizer) {
+std::vector<std::string> OffPolicyAgent::stat_names() const {
+  return {"critic_loss", "actor_loss", "lambda", "entropy_weight", "entropy", "lyapunov_decrease"};
+}
+
+double OffPolicyAgent::learning_rate_decay() {
   if (options_.lr_decay_steps == 0) return 1.0;
   const double factor =
       std::max(0.0, 1.0 - static_cast<double>(observed_steps_) / options_.lr_decay_steps);
-  actor_optimizer_.set_learning_rate(options_.lr_actor * factor);
-  critic_optimizer.set_learning_rate(options_.lr_critic * factor);
   entropy_weight_.set_learning_rate(options_.lr_actor * factor);
   return factor;
 }
@@ -102,19 +104,19 @@ void OffPolicyAgent::save(const std::string& directory) const {
   if (error)
     throw InputError(directory + ": cannot create checkpoint directory: " + error.message());
   torch::serialize::OutputArchive archive;
-  archive.write("algorithm", c10::IValue(algorithm()));
+  archive.write("algorithm", c10::IValue(algorithm_));
   archive.write("dims", torch::tensor({static_cast<int64_t>(spec_.observation_dim),
                                        static_cast<int64_t>(spec_.action_dim)}));
   archive.write("observed_steps", torch::tensor({observed_steps_}));
   archive.write("exploration_rng", exploration_generator_.get_state());
   archive.write("learning_rng", learning_generator_.get_state());
   write_part(archive, "actor", *actor_);
-  write_part(archive, "actor_optimizer", actor_optimizer_);
+  actor_optimizer_part_.write(archive);
   write_part(archive, "entropy_weight", entropy_weight_);
   write_part(archive, "replay", replay_);
   torch::serialize::OutputArchive state;
-  save_state(state);
-  archive.write(algorithm(), state);
+  for (const CheckpointPart& part : algorithm_parts_) part.write(state);
+  archive.write(algorithm_, state);
   // Written beside, then renamed: an interrupted save leaves the previous checkpoint intact.
   write_atomic((fs::path(directory) / kCheckpointFile).string(),
                [&](const std::string& temporary) { archive.save_to(temporary); });
@@ -129,9 +131,9 @@ void OffPolicyAgent::load(const std::string& directory) {
   archive.load_from(path);
   c10::IValue name;
   archive.read("algorithm", name);
-  if (name.toStringRef() != algorithm()) {
+  if (name.toStringRef() != algorithm_) {
     throw InputError(fmt::format("{}: checkpoint of a \"{}\" agent; this agent is \"{}\"", path,
-                                 name.toStringRef(), algorithm()));
+                                 name.toStringRef(), algorithm_));
   }
   torch::Tensor dims, steps, exploration, learning;
   archive.read("dims", dims);
@@ -148,13 +150,13 @@ void OffPolicyAgent::load(const std::string& directory) {
   exploration_generator_.set_state(exploration);
   learning_generator_.set_state(learning);
   read_part(archive, "actor", *actor_);
-  read_part(archive, "actor_optimizer", actor_optimizer_);
   read_part(archive, "entropy_weight", entropy_weight_);
+  actor_optimizer_part_.read(archive);
   torch::serialize::InputArchive replay, state;
   archive.read("replay", replay);
   replay_.load(replay, path);
-  archive.read(algorithm(), state);
-  load_state(state);
+  archive.read(algorithm_, state);
+  for (const CheckpointPart& part : algorithm_parts_) part.read(state);
 }
 
 void OffPolicyAgent::export_policy(const std::string& path) const {

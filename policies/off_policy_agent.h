@@ -9,20 +9,24 @@
 
 #include "core/agent.h"
 #include "core/replay_buffer.h"
+#include "policies/checkpoint_parts.h"
 #include "policies/dual_variable.h"
-#include "policies/flat_adam.h"
 #include "policies/networks/single_observation_actor.h"
 #include "policies/networks/squashed_gaussian_actor.h"
 #include "policies/off_policy_options.h"
 
 namespace guidedrl {
 
-// What LAC and SAC share: a squashed Gaussian actor with its optimiser, a learned entropy weight,
-// the replay buffer, private random streams, act()/observe(), checkpoints and export. A derived
-// algorithm adds its critics and implements update() and its part of the checkpoint.
+// What LAC and SAC share, whichever update trains them: a squashed Gaussian actor, a learned
+// entropy weight, the replay buffer, private random streams, act()/observe(), checkpoints and
+// export. A derived update adds its critics and every optimiser (FlatAdam for the fused updates,
+// torch::optim::Adam for the autograd ones), implements update() and registers its parts of the
+// checkpoint.
 class OffPolicyAgent : public Agent {
  public:
-  OffPolicyAgent(const AgentSpec& spec, const OffPolicyOptions& options);
+  // `algorithm` names the checkpoint's algorithm ("lac", "sac"): a checkpoint loads only into an
+  // agent of the same one.
+  OffPolicyAgent(const AgentSpec& spec, const OffPolicyOptions& options, std::string algorithm);
 
   void act(const float* observation, bool deterministic, float* action) override;
   void observe(const Transition& transition) override;
@@ -34,8 +38,9 @@ class OffPolicyAgent : public Agent {
   void load(const std::string& directory) override;
   void export_policy(const std::string& path) const override;
 
-  // Floating-point operations of one update(), counted from the layer sizes (for benchmarks).
-  virtual double update_flops() const = 0;
+  // LAC's and SAC's update stats as progress.csv reports them (SAC leaves the LAC-only ones
+  // empty).
+  std::vector<std::string> stat_names() const override;
 
   const OffPolicyOptions& options() const { return options_; }
   SquashedGaussianActor& actor() { return actor_; }
@@ -43,15 +48,22 @@ class OffPolicyAgent : public Agent {
   double entropy_weight() const { return entropy_weight_.value(); }
 
  protected:
-  // The checkpoint's algorithm name and its algorithm-specific part (critics, targets, their
-  // optimisers, extra scalars).
-  virtual std::string algorithm() const = 0;
-  virtual void save_state(torch::serialize::OutputArchive& archive) const = 0;
-  virtual void load_state(torch::serialize::InputArchive& archive) = 0;
+  // The checkpoint's parts beyond the shared ones, each a member of the derived class: the actor's
+  // optimiser (saved as "actor_optimizer"; it belongs to the update: FlatAdam or
+  // torch::optim::Adam), and the algorithm's own parts (critics, targets, their optimisers, extra
+  // scalars), saved in the algorithm's section in the order added.
+  template <class Optimizer>
+  void checkpoint_actor_optimizer(Optimizer& optimizer) {
+    actor_optimizer_part_ = CheckpointPart::of("actor_optimizer", optimizer);
+  }
+  template <class Part>
+  void checkpoint_algorithm_part(const std::string& key, Part& part) {
+    algorithm_parts_.push_back(CheckpointPart::of(key, part));
+  }
 
-  // Sets the decayed learning rates of this update (actor, entropy weight, critic) and returns
-  // the decay factor, for any further optimiser of the derived class.
-  double apply_learning_rate_decay(FlatAdam& critic_optimizer);
+  // The learning-rate factor of this update, 1 - observed steps / lr_decay_steps (1 without
+  // decay); sets the entropy weight's rate, and the update applies it to its optimisers.
+  double learning_rate_decay();
   // A batch from the replay buffer (overwritten by the next one).
   const ReplayBatch& sample_batch();
   // Fills `noise` with N(0, 1) draws from the learning stream.
@@ -65,12 +77,14 @@ class OffPolicyAgent : public Agent {
   torch::Generator exploration_generator_;
   torch::Generator learning_generator_;
   SquashedGaussianActor actor_;
-  FlatAdam actor_optimizer_;
   DualVariable entropy_weight_;
   ReplayBuffer replay_;
   int64_t observed_steps_ = 0;  // every transition observed: the global step of the lr decay
 
  private:
+  std::string algorithm_;
+  CheckpointPart actor_optimizer_part_;
+  std::vector<CheckpointPart> algorithm_parts_;
   SingleObservationActor single_actor_;
   std::vector<float> mean_, log_std_, stored_action_;
 };

@@ -35,7 +35,13 @@ OffPolicyOptions OffPolicyOptions::from_config(ConfigReader& block,
   o.entropy_weight = block.number("entropy_weight", defaults.entropy_weight, Range::non_negative());
   o.learn_entropy_weight = block.boolean("learn_entropy_weight", defaults.learn_entropy_weight);
   o.target_entropy = block.number("target_entropy", -static_cast<double>(action_dim));
+  o.cost_scale = block.number("cost_scale", defaults.cost_scale, Range::positive());
   return o;
+}
+
+std::vector<std::string> OffPolicyOptions::unfused_keys() const {
+  if (cost_scale != 1.0) return {"cost_scale"};
+  return {};
 }
 
 }  // namespace guidedrl

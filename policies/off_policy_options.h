@@ -1,6 +1,8 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "core/config.h"
 #include "policies/networks/mlp.h"
@@ -30,11 +32,16 @@ struct OffPolicyOptions {
   double entropy_weight = 1.0;  // initial β_H
   bool learn_entropy_weight = true;
   double target_entropy = -1.0;  // H̄; the default is -action_dim
+  // Multiplies the cost (LAC) or reward (SAC) in the losses; the replay buffer and every episode
+  // metric keep the environment's units.
+  double cost_scale = 1.0;
 
   // Reads the shared keys of an agent block, falling back to `defaults` (whose target_entropy
   // is replaced by -action_dim).
   static OffPolicyOptions from_config(ConfigReader& block, const OffPolicyOptions& defaults,
                                       int action_dim);
+  // The shared keys set to something the fused updates do not implement.
+  std::vector<std::string> unfused_keys() const;
 };
 
 }  // namespace guidedrl

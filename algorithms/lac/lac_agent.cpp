@@ -4,42 +4,12 @@
 #include <algorithm>
 #include <vector>
 
-#include "policies/checkpoint_parts.h"
+#include "algorithms/lac/lac_autograd.h"
+#include "policies/agent_backend.h"
 #include "policies/networks/dense_kernels.h"
 #include "policies/networks/row_buffers.h"
-#include "policies/polyak.h"
 
 namespace guidedrl {
-
-OffPolicyOptions LacOptions::defaults() {
-  OffPolicyOptions d;
-  d.action_scale = 1.0;
-  d.gamma = 0.999;  // paper table: 0.998
-  d.tau = 5e-3;
-  d.batch_size = 256;
-  d.replay_capacity = 1'000'000;
-  d.replay_with_replacement = false;
-  d.terminal_at_time_limit = true;
-  d.lr_actor = 1e-4;
-  d.lr_critic = 3e-4;
-  d.lr_decay_steps = 10'000'000;
-  d.init = Initialization::kTorchDefault;
-  d.actor.network = {{256, 256, 256}, Activation::kLeakyRelu};
-  d.actor.log_std_min = -10.0;
-  d.actor.log_std_max = 1.0;
-  d.critic = {{256, 256, 256}, Activation::kLeakyRelu};
-  d.entropy_weight = 2.0;
-  d.learn_entropy_weight = true;
-  return d;
-}
-
-LacOptions LacOptions::from_config(ConfigReader& block, int action_dim) {
-  LacOptions o;
-  o.common = OffPolicyOptions::from_config(block, defaults(), action_dim);
-  o.alpha3 = block.number("alpha3", o.alpha3, Range::non_negative());
-  o.lambda = block.number("lambda", o.lambda, Range::closed(0.0, 1.0));
-  return o;
-}
 
 void lyapunov_target(const float* cost, const float* done, const float* next_lyapunov, int64_t n,
                      double gamma, float* target) {
@@ -60,15 +30,11 @@ double lyapunov_decrease(const float* next_lyapunov, const float* lyapunov, cons
 }
 
 LacAgent::LacAgent(const AgentSpec& spec, const LacOptions& options)
-    : OffPolicyAgent(spec, options.common),
-      lac_(options),
-      critic_(spec.observation_dim, spec.action_dim, options.common.critic),
-      target_critic_(spec.observation_dim, spec.action_dim, options.common.critic),
-      target_actor_(spec.observation_dim, spec.action_dim, options.common.actor),
+    : LacBase(spec, options),
+      actor_optimizer_(*actor_, options.common.lr_actor),
       critic_optimizer_(*critic_, options.common.lr_critic),
       target_critic_parameters_(*target_critic_),
       target_actor_parameters_(*target_actor_),
-      lambda_(options.lambda, options.common.lr_actor, 1.0),
       target_noise_(torch::empty({options.common.batch_size, spec.action_dim})),
       actor_noise_(torch::empty({2 * options.common.batch_size, spec.action_dim})),
       actor_pass_(*actor_->network(), 2 * options.common.batch_size),
@@ -90,14 +56,8 @@ LacAgent::LacAgent(const AgentSpec& spec, const LacOptions& options)
   d_action_.resize(2 * n * act);
   d_log_prob_.resize(2 * n);
   d_heads_.resize(2 * n * 2 * act);
-  torch::Generator init = agent_generator(spec.seed, "critic_init");
-  critic_->network()->initialize(options.common.init, init);
-  start_target_network(*target_critic_, *critic_);
-  start_target_network(*target_actor_, *actor_);
-}
-
-std::unique_ptr<Agent> LacAgent::create(ConfigReader& block, const AgentSpec& spec) {
-  return std::make_unique<LacAgent>(spec, LacOptions::from_config(block, spec.action_dim));
+  checkpoint_actor_optimizer(actor_optimizer_);
+  checkpoint_algorithm_part("critic_optimizer", critic_optimizer_);
 }
 
 namespace {
@@ -115,14 +75,17 @@ void lyapunov_backward(const float* h, const float* d_lyapunov, int64_t rows, in
 
 UpdateStats LacAgent::update() {
   const OffPolicyOptions& o = options_;
-  lambda_.set_learning_rate(o.lr_actor * apply_learning_rate_decay(critic_optimizer_));
+  const double decay = learning_rate_decay();
+  actor_optimizer_.set_learning_rate(o.lr_actor * decay);
+  critic_optimizer_.set_learning_rate(o.lr_critic * decay);
+  lambda_.set_learning_rate(o.lr_actor * decay);
   const ReplayBatch& b = sample_batch();
   const int64_t n = o.batch_size, obs = spec_.observation_dim, act = spec_.action_dim;
   const int64_t width = critic_pass_.output_dim();
   const float* s = rows::data(b.observation);
   const float* next_s = rows::data(b.next_observation);
   // The passes below are hand-written (MlpPass, SquashedGaussianPass); the comments give the
-  // math, which tests/agent_reference_test.cpp holds to a plain autograd implementation.
+  // math, which tests/agent_reference_test.cpp holds to LacAutogradAgent.
   // Both noises are drawn up front, in the order the steps use them (the same random stream as
   // drawing each where it is used), next to the update's other tensor operations.
   draw_noise(target_noise_);
@@ -201,7 +164,7 @@ UpdateStats LacAgent::update() {
           {"entropy_weight_loss", entropy_weight_loss}};
 }
 
-double LacAgent::update_flops() const {
+std::optional<double> LacAgent::update_flops() const {
   // 2·in·out per layer and sample forward; ×1 for a pass without graph, ×3 where weight gradients
   // are computed (forward, input and weight gradients), ×2 through the frozen critic (forward,
   // input gradient).
@@ -213,22 +176,7 @@ double LacAgent::update_flops() const {
          + 3.0 * 2 * n * actor + n * critic + 2.0 * n * critic;  // 3. actor step on [s; s']
 }
 
-void LacAgent::save_state(torch::serialize::OutputArchive& archive) const {
-  write_part(archive, "critic", *critic_);
-  write_part(archive, "target_critic", *target_critic_);
-  write_part(archive, "target_actor", *target_actor_);
-  write_part(archive, "critic_optimizer", critic_optimizer_);
-  write_part(archive, "lambda", lambda_);
-}
-
-void LacAgent::load_state(torch::serialize::InputArchive& archive) {
-  read_part(archive, "critic", *critic_);
-  read_part(archive, "target_critic", *target_critic_);
-  read_part(archive, "target_actor", *target_actor_);
-  read_part(archive, "critic_optimizer", critic_optimizer_);
-  read_part(archive, "lambda", lambda_);
-}
-
-GUIDEDRL_REGISTER(AgentRegistry, "lac", &LacAgent::create);
+GUIDEDRL_REGISTER(AgentRegistry, "lac",
+                  (&create_with_backend<LacOptions, LacAgent, LacAutogradAgent>));
 
 }  // namespace guidedrl

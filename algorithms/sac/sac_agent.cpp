@@ -4,17 +4,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "policies/checkpoint_parts.h"
+#include "algorithms/sac/sac_autograd.h"
+#include "policies/agent_backend.h"
 #include "policies/networks/row_buffers.h"
-#include "policies/polyak.h"
 
 namespace guidedrl {
-
-SacOptions SacOptions::from_config(ConfigReader& block, int action_dim) {
-  SacOptions o;
-  o.common = OffPolicyOptions::from_config(block, OffPolicyOptions{}, action_dim);
-  return o;
-}
 
 void soft_q_target(const float* reward, const float* done, const float* next_q1,
                    const float* next_q2, const float* next_log_prob, int64_t n,
@@ -29,9 +23,8 @@ void soft_q_target(const float* reward, const float* done, const float* next_q1,
 }
 
 SacAgent::SacAgent(const AgentSpec& spec, const SacOptions& options)
-    : OffPolicyAgent(spec, options.common),
-      critic_(spec.observation_dim, spec.action_dim, options.common.critic),
-      target_critic_(spec.observation_dim, spec.action_dim, options.common.critic),
+    : SacBase(spec, options),
+      actor_optimizer_(*actor_, options.common.lr_actor),
       critic_optimizer_(*critic_, options.common.lr_critic),
       target_critic_parameters_(*target_critic_),
       target_noise_(torch::empty({options.common.batch_size, spec.action_dim})),
@@ -53,26 +46,22 @@ SacAgent::SacAgent(const AgentSpec& spec, const SacOptions& options)
   d_action_.resize(n * act);
   d_action2_.resize(n * act);
   d_heads_.resize(n * 2 * act);
-  torch::Generator init = agent_generator(spec.seed, "critic_init");
-  critic_->q1()->initialize(options.common.init, init);
-  critic_->q2()->initialize(options.common.init, init);
-  start_target_network(*target_critic_, *critic_);
-}
-
-std::unique_ptr<Agent> SacAgent::create(ConfigReader& block, const AgentSpec& spec) {
-  return std::make_unique<SacAgent>(spec, SacOptions::from_config(block, spec.action_dim));
+  checkpoint_actor_optimizer(actor_optimizer_);
+  checkpoint_algorithm_part("critic_optimizer", critic_optimizer_);
 }
 
 UpdateStats SacAgent::update() {
   const OffPolicyOptions& o = options_;
-  apply_learning_rate_decay(critic_optimizer_);
+  const double decay = learning_rate_decay();
+  actor_optimizer_.set_learning_rate(o.lr_actor * decay);
+  critic_optimizer_.set_learning_rate(o.lr_critic * decay);
   const ReplayBatch& b = sample_batch();
   const double beta = entropy_weight_.value();
   const int64_t n = o.batch_size, obs = spec_.observation_dim, act = spec_.action_dim;
   const float* s = rows::data(b.observation);
   const float* next_s = rows::data(b.next_observation);
-  // Hand-written passes (MlpPass, SquashedGaussianPass), held to a plain autograd implementation
-  // by tests/agent_reference_test.cpp.
+  // Hand-written passes (MlpPass, SquashedGaussianPass), held to SacAutogradAgent by
+  // tests/agent_reference_test.cpp.
   // Both noises are drawn up front, in the order the steps use them (the same random stream as
   // drawing each where it is used), next to the update's other tensor operations.
   draw_noise(target_noise_);
@@ -142,7 +131,7 @@ UpdateStats SacAgent::update() {
           {"entropy_weight_loss", entropy_weight_loss}};
 }
 
-double SacAgent::update_flops() const {
+std::optional<double> SacAgent::update_flops() const {
   // Counted as LacAgent::update_flops: ×1 forward only, ×3 with weight gradients, ×2 through the
   // frozen critics.
   const double actor = 2.0 * actor_->network()->multiply_adds();
@@ -153,18 +142,7 @@ double SacAgent::update_flops() const {
          + 3.0 * n * actor + 2.0 * n * critics;  // 3. actor step
 }
 
-void SacAgent::save_state(torch::serialize::OutputArchive& archive) const {
-  write_part(archive, "critic", *critic_);
-  write_part(archive, "target_critic", *target_critic_);
-  write_part(archive, "critic_optimizer", critic_optimizer_);
-}
-
-void SacAgent::load_state(torch::serialize::InputArchive& archive) {
-  read_part(archive, "critic", *critic_);
-  read_part(archive, "target_critic", *target_critic_);
-  read_part(archive, "critic_optimizer", critic_optimizer_);
-}
-
-GUIDEDRL_REGISTER(AgentRegistry, "sac", &SacAgent::create);
+GUIDEDRL_REGISTER(AgentRegistry, "sac",
+                  (&create_with_backend<SacOptions, SacAgent, SacAutogradAgent>));
 
 }  // namespace guidedrl

@@ -1,6 +1,8 @@
 // guidedrl bench update: the time of one agent update against the GEMM-rate floor of its
-// arithmetic (at the rate of the product the network passes use), and of one batch-1 action, on
-// `guidedrl --threads` threads (1 by default), with the agent's default (paper) sizes.
+// arithmetic (at the rate of the product the network passes use; where the agent counts its
+// operations), and of one batch-1 action, on `guidedrl --threads` threads (1 by default), with the
+// agent's default (paper) sizes. Any registered agent; `--set agent.backend=autograd` times LAC's
+// and SAC's autograd updates.
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
 #include <torch/torch.h>
@@ -9,10 +11,10 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <utility>
 #include <vector>
 
-#include "core/error.h"
 #include "experiments/cli/command.h"
 #include "policies/networks/dense_kernels.h"
 #include "policies/off_policy_agent.h"
@@ -94,16 +96,14 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
   apply_overrides(doc, common.overrides);
   ConfigReader block = doc.reader("agent");
   const AgentSpec spec{args.observation_dim, 1, 0};
-  std::unique_ptr<Agent> built = make_agent(block, spec);
-  auto* agent = dynamic_cast<OffPolicyAgent*>(built.get());
-  if (agent == nullptr) {
-    throw InputError("--agent " + args.agent +
-                     ": bench update needs an off-policy agent (lac, sac)");
-  }
+  std::unique_ptr<Agent> agent = make_agent(block, spec);
+  const auto* off_policy = dynamic_cast<const OffPolicyAgent*>(agent.get());
 
   // A replay buffer of random transitions, larger than the batch.
   auto generator = at::make_generator<at::CPUGeneratorImpl>(1);
-  const int64_t transitions = std::max<int64_t>(4 * agent->options().batch_size, 2000);
+  const int64_t batch_size = off_policy ? off_policy->options().batch_size : 1;
+  const int64_t transitions =
+      std::max<int64_t>(4 * std::max(batch_size, agent->minimum_transitions()), 2000);
   std::vector<float> action(1);
   for (int64_t i = 0; i < transitions; ++i) {
     const torch::Tensor obs = torch::randn({args.observation_dim}, generator);
@@ -148,18 +148,24 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
   const double action_deterministic_us = time_actions(true);
 
   const double gflops = pass_gemm.gflops();
-  const double gflop = agent->update_flops() / 1e9;
   const double update = median(update_ms);
-  const double floor_ms = 1e3 * gflop / gflops;
+  const std::optional<double> flops = agent->update_flops();
+  // null where the agent does not count its operations
+  const auto where_counted = [&](double per_flop) {
+    return flops ? Json(*flops * per_flop) : Json(nullptr);
+  };
+  const Json floor_ms = where_counted(1e3 / 1e9 / gflops);
   const Json report = {
       {"agent", args.agent},
-      {"batch_size", agent->options().batch_size},
-      {"actor_widths", agent->options().actor.network.widths},
-      {"critic_widths", agent->options().critic.widths},
+      {"backend", agent->backend()},
+      {"batch_size", off_policy ? Json(batch_size) : Json(nullptr)},
+      {"actor_widths",
+       off_policy ? Json(off_policy->options().actor.network.widths) : Json(nullptr)},
+      {"critic_widths", off_policy ? Json(off_policy->options().critic.widths) : Json(nullptr)},
       {"observation_dim", args.observation_dim},
       {"update_ms", update},
       {"update_ms_min", *std::min_element(update_ms.begin(), update_ms.end())},
-      {"gflop_per_update", gflop},
+      {"gflop_per_update", where_counted(1e-9)},
       {"flop_count",
        "2*in*out per linear layer and sample forward; x1 without graph, x3 where weight "
        "gradients are computed, x2 through frozen critics (input gradients only)"},
@@ -167,7 +173,7 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
       {"gemm_gflops", gflops},
       {"torch_gemm_gflops", torch_gemm_gflops()},
       {"floor_ms", floor_ms},
-      {"efficiency", floor_ms / update},
+      {"efficiency", where_counted(1e3 / 1e9 / gflops / update)},
       {"action_us", action_us},
       {"action_deterministic_us", action_deterministic_us},
       {"threads", at::get_num_threads()}};
@@ -181,7 +187,7 @@ GUIDEDRL_REGISTER_COMMAND(
     "bench", "update", "agent update time vs the GEMM-rate floor, and batch-1 action time (JSON)",
     [](CLI::App& app, const CommonOptions& common) -> std::function<int()> {
       auto args = std::make_shared<BenchUpdateArguments>();
-      app.add_option("--agent", args->agent, "the algorithm")->check(CLI::IsMember({"lac", "sac"}));
+      app.add_option("--agent", args->agent, "a registered agent type (lac, sac, ...)");
       app.add_option("--observation-dim", args->observation_dim,
                      "observation size (16: guided paper plant, 12: unguided)")
           ->check(integer_in(1, 4096));
