@@ -31,10 +31,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Update statistics that progress.csv reports, averaged over an episode's updates.
-const std::vector<std::string> kStatColumns = {"critic_loss",    "actor_loss", "lambda",
-                                               "entropy_weight", "entropy",    "lyapunov_decrease"};
-
 // Appended to progress.csv when the run has a `safety` block.
 const std::vector<std::string> kSafetyColumns = {"safety_limit",
                                                  "peak_response_to_limit",
@@ -43,7 +39,8 @@ const std::vector<std::string> kSafetyColumns = {"safety_limit",
                                                  "supervisor_step_fraction",
                                                  "rl_authority"};
 
-std::vector<std::string> progress_columns(bool safety) {
+// The agent's update stats (Agent::stat_names) stand between the episode's columns and "updates".
+std::vector<std::string> progress_columns(const std::vector<std::string>& stat_names, bool safety) {
   std::vector<std::string> columns = {"episode",
                                       "env_steps",
                                       "return",
@@ -55,7 +52,7 @@ std::vector<std::string> progress_columns(bool safety) {
                                       "uncontrolled_peak_abs_acceleration",
                                       "exceeded_uncontrolled",
                                       "record"};
-  columns.insert(columns.end(), kStatColumns.begin(), kStatColumns.end());
+  columns.insert(columns.end(), stat_names.begin(), stat_names.end());
   columns.insert(columns.end(), {"updates", "eval_cost", "wall_seconds"});
   if (safety) columns.insert(columns.end(), kSafetyColumns.begin(), kSafetyColumns.end());
   return columns;
@@ -226,7 +223,8 @@ void Trainer::open_logs(bool resume) {
   const std::string monitor = directory_ + "/monitor.csv";
   if (resume) {
     // Both are checked before either is rewritten.
-    const std::vector<std::string> columns = progress_columns(shield_ != nullptr);
+    const std::vector<std::string> columns =
+        progress_columns(agent_->stat_names(), shield_ != nullptr);
     const std::vector<std::string> monitor_columns = {"r", "l", "t"};
     const std::string kept_progress = CsvLog::kept_on_resume(
         progress, columns, 0, state_->episodes_done, CsvLog::RowRules{0, {"record"}});
@@ -236,7 +234,8 @@ void Trainer::open_logs(bool resume) {
     monitor_ = std::make_unique<CsvLog>(CsvLog::reopen(monitor, monitor_columns, kept_monitor));
     return;
   }
-  progress_ = std::make_unique<CsvLog>(progress, progress_columns(shield_ != nullptr));
+  progress_ = std::make_unique<CsvLog>(progress,
+                                       progress_columns(agent_->stat_names(), shield_ != nullptr));
   // Stable-Baselines3 Monitor format: a JSON comment line, then reward, length, time.
   const double t_start =
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -407,7 +406,7 @@ void Trainer::train_episode(int episode) {
                                   cell(uncontrolled_peak),
                                   m.peak_abs_acceleration > uncontrolled_peak ? "1" : "0",
                                   env.episode_label()};
-  for (const auto& name : kStatColumns) {
+  for (const auto& name : agent_->stat_names()) {
     const auto it = stat_sums.find(name);
     row.push_back(it == stat_sums.end() || updates == 0 ? "" : cell(it->second / updates));
   }
@@ -488,6 +487,7 @@ Json Trainer::safety_totals() const {
 Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
   Json summary = {{"status", to_string(status)}};
   if (!reason.empty()) summary["reason"] = reason;
+  summary["agent_backend"] = agent_->backend();
   // Taken before loading "best" rewinds the state.
   const double wall_seconds = state_->elapsed();
   const Json timing = state_->time_split.to_json(state_->env_steps, state_->updates);
@@ -562,8 +562,8 @@ int Trainer::run(bool resume) {
   if (logger) spdlog::drop("run");
   logger = spdlog::basic_logger_mt("run", directory_ + "/log.txt");
   logger->flush_on(spdlog::level::info);
-  logger->info("{} {} (seed {}, {} episodes)", resumed ? "resuming" : "starting", directory_, seed_,
-               train_.episodes);
+  logger->info("{} {} (seed {}, {} episodes, agent backend {})", resumed ? "resuming" : "starting",
+               directory_, seed_, train_.episodes, agent_->backend());
 
   install_interrupt_handlers();
   RunStatus status = RunStatus::kOk;
