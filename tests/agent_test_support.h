@@ -207,12 +207,6 @@ inline double max_parameter_difference(const torch::nn::Module& a, const torch::
   return worst;
 }
 
-inline void set_adam_learning_rate(torch::optim::Adam& optimizer, double learning_rate) {
-  for (auto& group : optimizer.param_groups()) {
-    static_cast<torch::optim::AdamOptions&>(group.options()).lr(learning_rate);
-  }
-}
-
 // Largest deviation of `target` from (1 - tau) · target_before + tau · source, element-wise.
 inline double polyak_deviation(const std::vector<torch::Tensor>& target_before,
                                const torch::nn::Module& source, const torch::nn::Module& target,

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "agent_test_support.h"
+#include "policies/torch_adam.h"
 
 using namespace guidedrl;
 using guidedrl::testing::reread;
@@ -57,7 +58,7 @@ TEST_CASE("a dual variable steps as torch::optim::Adam on a 0-dim float tensor, 
     if (step % 500 == 0) {  // a learning-rate schedule, as the agents' decay
       learning_rate *= 0.7;
       x.set_learning_rate(learning_rate);
-      guidedrl::testing::set_adam_learning_rate(adam, learning_rate);
+      guidedrl::set_learning_rate(adam, learning_rate);
     }
     const double signal = std::sin(0.37 * step) * (1 + step % 7);
     x.update(signal);

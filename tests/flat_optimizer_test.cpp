@@ -10,6 +10,7 @@
 #include "policies/flat_adam.h"
 #include "policies/networks/mlp.h"
 #include "policies/polyak.h"
+#include "policies/torch_adam.h"
 
 using namespace guidedrl;
 using namespace guidedrl::testing;
@@ -45,7 +46,7 @@ TEST_CASE("FlatAdam follows torch::optim::Adam for 100 steps with a learning-rat
     const torch::Tensor x = torch::randn({64, 7}), y = torch::randn({64, 1});
     if (step == 50) {
       flat.set_learning_rate(1e-3);
-      set_adam_learning_rate(reference, 1e-3);
+      set_learning_rate(reference, 1e-3);
     }
     zero_grad(flat);
     backward_on(flat_net, x, y);
