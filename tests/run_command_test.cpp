@@ -63,6 +63,7 @@ TEST_CASE("a run directory holds every file and column, summary.json written las
 
   const Json summary = read_json(run + "/summary.json");
   CHECK(summary["status"] == "ok");
+  CHECK(summary["agent_backend"] == "fused");  // LAC's defaults, under agent.backend "auto"
   CHECK(summary["training"]["episodes"] == 4);
   CHECK(summary["training"]["max_train_peak_abs_acceleration"].get<double>() > 0);
   const Json& test = summary["test"]["test"];
