@@ -31,8 +31,17 @@ struct Transition {
   bool own_action = true;  // false when a supervisor replaced the agent's action
 };
 
-// Named scalars reported by one update (losses, multipliers, entropy, ...).
+// Named scalars reported by one update (losses, multipliers, entropy, ...). An update may leave
+// out a stat it declares (a delayed actor step, say): progress.csv averages each over the updates
+// that reported it.
 using UpdateStats = std::map<std::string, double>;
+
+// The trainer's update settings (train.learning_starts, train.updates_per_step), which an agent
+// may follow or not when it says how many updates it wants.
+struct UpdateSchedule {
+  int64_t learning_starts = 0;
+  int updates_per_step = 1;
+};
 
 // A learning controller. act() maps an observation to the env's action: the RL part of the
 // control, in [-action_scale, action_scale]^action_dim (the agent's own `action_scale`).
@@ -44,7 +53,13 @@ class Agent {
   virtual void observe(const Transition& transition) = 0;
   // Transitions stored so far (the trainer's learning_starts counts these).
   virtual int64_t stored_transitions() const = 0;
-  // One gradient update on a replay batch.
+  // How many update() calls the agent wants now; the trainer asks after every env step. An
+  // off-policy learner follows the schedule (the default); an on-policy one answers 0 until its
+  // rollout is full, then the number of minibatch steps it takes on it.
+  virtual int updates_due(const UpdateSchedule& schedule) const {
+    return stored_transitions() > schedule.learning_starts ? schedule.updates_per_step : 0;
+  }
+  // One gradient update (a replay batch, or one minibatch of a rollout).
   virtual UpdateStats update() = 0;
   // The fewest stored transitions update() works with (e.g. a batch drawn without replacement).
   virtual int64_t minimum_transitions() const { return 1; }

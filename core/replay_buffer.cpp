@@ -58,14 +58,14 @@ ReplayBuffer::ReplayBuffer(int64_t capacity, int64_t observation_dim, int64_t ac
 }
 
 void ReplayBuffer::add(const float* observation, const float* action, double reward, double cost,
-                       const float* next_observation, bool done) {
+                       const float* next_observation, float done) {
   const int64_t row = next_;
   copy_row(observation_, row, observation);
   copy_row(action_, row, action);
   copy_row(next_observation_, row, next_observation);
   reward_.data_ptr<float>()[row] = static_cast<float>(reward);
   cost_.data_ptr<float>()[row] = static_cast<float>(cost);
-  done_.data_ptr<float>()[row] = done ? 1.0f : 0.0f;
+  done_.data_ptr<float>()[row] = done;
   if (size_ < capacity_) order_.push_back(size_++);
   next_ = (next_ + 1) % capacity_;
 }

@@ -25,9 +25,11 @@ class ReplayBuffer {
  public:
   ReplayBuffer(int64_t capacity, int64_t observation_dim, int64_t action_dim, int64_t batch_size);
 
-  // Overwrites the oldest transition once the buffer is full.
+  // Overwrites the oldest transition once the buffer is full. `done` is 1 where there is no
+  // bootstrap from next_observation, 0 where there is; a multi-step transition stores
+  // 1 - γ^(k-1) (1 - done) to discount its bootstrap by γ^k in a one-step target.
   void add(const float* observation, const float* action, double reward, double cost,
-           const float* next_observation, bool done);
+           const float* next_observation, float done);
   const ReplayBatch& sample(torch::Generator& generator, bool with_replacement);
 
   int64_t size() const { return size_; }

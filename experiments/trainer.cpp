@@ -60,6 +60,17 @@ std::vector<std::string> progress_columns(const std::vector<std::string>& stat_n
 
 std::string cell(double value) { return fmt::format("{:.10g}", value); }
 
+// The mean of one update stat over the updates of an episode that reported it.
+struct StatMean {
+  double sum = 0;
+  long count = 0;
+  void add(double value) {
+    sum += value;
+    ++count;
+  }
+  double mean() const { return sum / count; }
+};
+
 uint64_t episode_seed(uint64_t run_seed, int episode) {
   return mix_seed(derive_seed(run_seed, "train_episode") + static_cast<uint64_t>(episode));
 }
@@ -303,7 +314,8 @@ void Trainer::train_episode(int episode) {
   }
 
   ResponseAccumulator response(env.signal_names());
-  std::map<std::string, double> stat_sums;
+  std::map<std::string, StatMean> stat_sums;
+  const UpdateSchedule schedule{train_.learning_starts, train_.updates_per_step};
   long updates = 0;
   double total_cost = 0;
   const int steps = env.max_episode_steps();
@@ -344,9 +356,9 @@ void Trainer::train_episode(int episode) {
     } else if (learn) {
       held_.push_back(transition);
     }
-    if (agent_->stored_transitions() > train_.learning_starts) {
+    if (const int due = agent_->updates_due(schedule); due > 0) {
       ScopedTimer timer(time.update);
-      for (int u = 0; u < train_.updates_per_step; ++u) {
+      for (int u = 0; u < due; ++u) {
         const UpdateStats stats = agent_->update();
         ++updates;
         for (const auto& [name, value] : stats) {
@@ -355,7 +367,7 @@ void Trainer::train_episode(int episode) {
                 fmt::format("episode {}, step {} (env step {}): update gave {} = {}", episode,
                             k + 1, state_->env_steps, name, value));
           }
-          stat_sums[name] += value;
+          stat_sums[name].add(value);
         }
       }
     }
@@ -408,7 +420,7 @@ void Trainer::train_episode(int episode) {
                                   env.episode_label()};
   for (const auto& name : agent_->stat_names()) {
     const auto it = stat_sums.find(name);
-    row.push_back(it == stat_sums.end() || updates == 0 ? "" : cell(it->second / updates));
+    row.push_back(it == stat_sums.end() ? "" : cell(it->second.mean()));
   }
   row.push_back(std::to_string(updates));
   row.push_back(eval_cost ? cell(*eval_cost) : "");

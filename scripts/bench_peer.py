@@ -1,34 +1,39 @@
 #!/usr/bin/python3
-"""A plain-PyTorch peer of guidedrl's LAC and SAC updates, and a side-by-side benchmark (issue 7).
+"""A plain-PyTorch peer of guidedrl's LAC, SAC and TD3 updates, and a side-by-side benchmark.
 
 The peer builds the same networks (widths, activations, torch-default U(±1/√fan_in) init), the same
-Adam optimisers and learning rates, the same losses and update order as algorithms/lac/lac_agent.cpp
-and algorithms/sac/sac_agent.cpp (see ../shared/spec/algorithms.md), written as ordinary PyTorch:
-nn.Sequential/nn.Module, torch.no_grad for targets, autograd for the scalar duals, no
-torch.compile/jit. Like `guidedrl bench update` it uses one thread, observation_dim 16 and
-action_dim 1, a replay buffer of 2000 random transitions, the agent's batch (sampled inside the
-timed update), warmup then N timed updates (median), and 20 x 1000 batch-1 stochastic action calls
-(median per call, numpy float32 in, numpy out). It also times the deterministic action and the
-256^3 GEMM rate (same method as the C++ bench). Both sides start from the same OpenBLAS, pinned
-by the environment to its AVX2 kernels; the C++ passes use their own AVX-512 product where the
-CPU has it, else their AVX2 one (cpp_gemm_kernel; GUIDEDRL_GEMM=blas in the environment puts them
-on OpenBLAS too).
+Adam optimisers and learning rates, the same losses and update order as
+algorithms/lac/lac_autograd.cpp, algorithms/sac/sac_autograd.cpp (see ../shared/spec/algorithms.md)
+and algorithms/td3/td3_agent.cpp, written as ordinary PyTorch: nn.Sequential/nn.Module, torch.no_grad
+for targets, autograd for the scalar duals, no torch.compile/jit. Like `guidedrl bench update` it
+uses one thread, observation_dim 16 and action_dim 1, a replay buffer of 2000 random transitions
+(actions from the agent's exploration policy), the agent's batch (sampled inside the timed update),
+warmup then N timed updates (upper median, as the C++ takes it), and 20 x 1000 batch-1 stochastic
+action calls (median per call, numpy float32 in, numpy out). It also times the deterministic action
+and the 256^3 GEMM rate (same method as the C++ bench). Both sides start from the same OpenBLAS,
+pinned by the environment to its AVX2 kernels; the C++ passes use their own AVX-512 product where
+the CPU has it, else their AVX2 one (cpp_gemm_kernel; GUIDEDRL_GEMM=blas in the environment puts
+them on OpenBLAS too).
 
-One detail follows the C++ rather than the shortest Python: LAC's actor step runs the actor once
-on [s; s'], so both sides do the same matrix products (the critic runs twice there on either
-side: without a graph on (s, a), frozen on (s', ã')).
+Some details follow the C++ rather than the shortest Python, so that both sides do the same matrix
+products: LAC's actor step runs the actor once on [s; s'] (the critic runs twice there on either
+side: without a graph on (s, a), frozen on (s', ã')). TD3's actor step backpropagates through an
+unfrozen Q1, whose weight gradients the next critic step clears, and its q statistic runs both
+critics. One timed TD3 update is one update() call, critic step every time, actor and Polyak step
+every policy_delay-th time, so its median covers both kinds.
 
 usage:
-  /usr/bin/python3 scripts/bench_peer.py [--agent lac|sac] [--updates 40] [--warmup 5]
+  /usr/bin/python3 scripts/bench_peer.py [--agent lac|sac|td3] [--updates 40] [--warmup 5]
       one timing run of the Python peer, JSON on stdout
   /usr/bin/python3 scripts/bench_peer.py --check
       fixed-seed losses of the first updates and the spec's sanity properties, JSON
   /usr/bin/python3 scripts/bench_peer.py --compare --guidedrl build/guidedrl [--rounds 3]
       [--updates 40] [--agents lac,sac]
       interleaved fresh processes (C++, Python, C++, Python, ...), median per side, JSON with
-      update_ratio and action_ratio = Python time / C++ time per agent; --tuned-malloc gives
-      the Python processes the glibc malloc thresholds guidedrl's main sets with mallopt (without
-      them most of the LAC update gap is mmap/munmap churn of the [512, 256] activations)
+      update_ratio and action_ratio = Python time / C++ time per agent (--agents: any of
+      lac,sac,td3); --tuned-malloc gives the Python processes the glibc malloc thresholds
+      guidedrl's main sets with mallopt (without them most of the LAC update gap is
+      mmap/munmap churn of the [512, 256] activations)
 """
 import argparse
 import copy
@@ -48,7 +53,8 @@ import numpy as np
 import torch
 from torch import nn
 
-# The defaults of LacOptions::defaults() (lac_agent.cpp) and OffPolicyOptions (SAC v2).
+# The defaults of LacOptions::defaults() (lac_base.cpp), OffPolicyOptions (SAC v2) and
+# Td3Options::td3_defaults() (td3_agent.h).
 CONFIGS = {
     "lac": dict(
         actor_widths=[256, 256, 256], critic_widths=[256, 256, 256], activation=nn.LeakyReLU,
@@ -59,6 +65,11 @@ CONFIGS = {
         actor_widths=[256, 256], critic_widths=[256, 256], activation=nn.ReLU,
         log_std_min=-20.0, log_std_max=2.0, batch_size=256, gamma=0.99, tau=5e-3,
         lr_actor=3e-4, lr_critic=3e-4, lr_decay_steps=0, entropy_weight=1.0,
+        with_replacement=True, terminal_at_time_limit=False),
+    "td3": dict(
+        actor_widths=[256, 256], critic_widths=[256, 256], activation=nn.ReLU, batch_size=256,
+        gamma=0.99, tau=5e-3, lr_actor=3e-4, lr_critic=3e-4, lr_decay_steps=0,
+        exploration_noise=0.1, target_noise=0.2, target_noise_clip=0.5, policy_delay=2,
         with_replacement=True, terminal_at_time_limit=False),
 }
 ACTION_DIM = 1
@@ -111,6 +122,17 @@ class SquashedGaussianActor(nn.Module):
         return torch.tanh(u), squashed_gaussian_log_prob(u, mean, log_std)
 
 
+class TanhActor(nn.Module):
+    """μ(s) = tanh(net(s)), in [-1, 1]^A."""
+
+    def __init__(self, obs_dim, act_dim, widths, activation):
+        super().__init__()
+        self.net = mlp([obs_dim] + widths, activation, act_dim)
+
+    def forward(self, obs):
+        return torch.tanh(self.net(obs))
+
+
 class LyapunovCritic(nn.Module):
     """L(s, a) = Σ_j h_j², h the activated last hidden layer: [B]."""
 
@@ -159,6 +181,16 @@ def lyapunov_target(cost, done, next_lyapunov, gamma):
     return cost + gamma * (1.0 - done) * next_lyapunov
 
 
+def clipped_q_target(reward, done, next_q1, next_q2, gamma):
+    return reward + gamma * (1.0 - done) * torch.min(next_q1, next_q2)
+
+
+def smoothed_target_action(target_action, noise, target_noise, target_noise_clip):
+    """ā' = clip(μ̄(s') + clip(σ̃ ε, -c, c), -1, 1): TD3's target policy smoothing."""
+    smoothing = (target_noise * noise).clamp(-target_noise_clip, target_noise_clip)
+    return (target_action + smoothing).clamp(-1.0, 1.0)
+
+
 def soft_q_target(reward, done, next_q1, next_q2, next_log_prob, entropy_weight, gamma):
     return reward + gamma * (1.0 - done) * (torch.min(next_q1, next_q2)
                                             - entropy_weight * next_log_prob)
@@ -195,14 +227,12 @@ class ReplayBuffer:
 
 
 class OffPolicyAgent:
+    """The replay buffer and the learning-rate decay; a subclass builds actor, critic and their
+    optimisers actor_opt and critic_opt."""
+
     def __init__(self, cfg, obs_dim, act_dim):
         self.cfg = cfg
-        self.actor = SquashedGaussianActor(obs_dim, act_dim, cfg["actor_widths"], cfg["activation"],
-                                           cfg["log_std_min"], cfg["log_std_max"])
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg["lr_actor"])
-        self.log_beta = torch.tensor(math.log(cfg["entropy_weight"]), requires_grad=True)
-        self.beta_opt = torch.optim.Adam([self.log_beta], lr=cfg["lr_actor"])
-        self.target_entropy = -float(act_dim)
+        self.act_dim = act_dim
         self.replay = ReplayBuffer(TRANSITIONS, obs_dim, act_dim)
         self.observed_steps = 0
 
@@ -215,11 +245,34 @@ class OffPolicyAgent:
         if self.cfg["lr_decay_steps"]:
             set_lr(self.actor_opt, self.cfg["lr_actor"] * factor)
             set_lr(self.critic_opt, self.cfg["lr_critic"] * factor)
-            set_lr(self.beta_opt, self.cfg["lr_actor"] * factor)
         return factor
 
     def sample_batch(self):
         return self.replay.sample(self.cfg["batch_size"], self.cfg["with_replacement"])
+
+
+class MaxEntropyAgent(OffPolicyAgent):
+    """A squashed-Gaussian actor and the learned entropy weight β_H, as LAC and SAC share."""
+
+    def __init__(self, cfg, obs_dim, act_dim):
+        super().__init__(cfg, obs_dim, act_dim)
+        self.actor = SquashedGaussianActor(obs_dim, act_dim, cfg["actor_widths"], cfg["activation"],
+                                           cfg["log_std_min"], cfg["log_std_max"])
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg["lr_actor"])
+        self.log_beta = torch.tensor(math.log(cfg["entropy_weight"]), requires_grad=True)
+        self.beta_opt = torch.optim.Adam([self.log_beta], lr=cfg["lr_actor"])
+        self.target_entropy = -float(act_dim)
+
+    def apply_lr_decay(self):
+        factor = super().apply_lr_decay()
+        if self.cfg["lr_decay_steps"]:
+            set_lr(self.beta_opt, self.cfg["lr_actor"] * factor)
+        return factor
+
+    def exploration_actions(self, obs):
+        """Actions of the stochastic policy for a batch of observations, no graph."""
+        with torch.no_grad():
+            return self.actor.sample(obs)[0]
 
     def update_entropy_weight(self, log_prob):
         loss = -(self.log_beta * (log_prob.detach() + self.target_entropy)).mean()
@@ -239,7 +292,7 @@ class OffPolicyAgent:
             return action[0].numpy()
 
 
-class LacAgent(OffPolicyAgent):
+class LacAgent(MaxEntropyAgent):
     def __init__(self, cfg, obs_dim, act_dim):
         super().__init__(cfg, obs_dim, act_dim)
         self.critic = LyapunovCritic(obs_dim, act_dim, cfg["critic_widths"], cfg["activation"])
@@ -301,7 +354,7 @@ class LacAgent(OffPolicyAgent):
                 "entropy_weight_loss": entropy_weight_loss}
 
 
-class SacAgent(OffPolicyAgent):
+class SacAgent(MaxEntropyAgent):
     def __init__(self, cfg, obs_dim, act_dim):
         super().__init__(cfg, obs_dim, act_dim)
         self.critic = TwinQCritic(obs_dim, act_dim, cfg["critic_widths"], cfg["activation"])
@@ -347,18 +400,78 @@ class SacAgent(OffPolicyAgent):
                 "entropy_weight_loss": entropy_weight_loss}
 
 
-AGENTS = {"lac": LacAgent, "sac": SacAgent}
+class Td3Agent(OffPolicyAgent):
+    def __init__(self, cfg, obs_dim, act_dim):
+        super().__init__(cfg, obs_dim, act_dim)
+        self.actor = TanhActor(obs_dim, act_dim, cfg["actor_widths"], cfg["activation"])
+        self.target_actor = make_target(self.actor)
+        self.critic = TwinQCritic(obs_dim, act_dim, cfg["critic_widths"], cfg["activation"])
+        self.target_critic = make_target(self.critic)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg["lr_actor"])
+        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=cfg["lr_critic"])
+        self.updates = 0
+
+    def explore(self, action):
+        noise = self.cfg["exploration_noise"] * torch.randn_like(action)
+        return (action + noise).clamp(-1.0, 1.0)
+
+    def exploration_actions(self, obs):
+        with torch.no_grad():
+            return self.explore(self.actor(obs))
+
+    def act(self, obs, deterministic=False):
+        """Batch-1 action from a float32 numpy observation, as Td3Agent::act."""
+        with torch.no_grad():
+            action = self.actor(torch.as_tensor(obs).unsqueeze(0))[0]
+            return (action if deterministic else self.explore(action)).numpy()
+
+    def update(self):
+        c = self.cfg
+        self.apply_lr_decay()
+        s, a, reward, _, s2, done = self.sample_batch()
+        noise = torch.randn(s.shape[0], self.act_dim)
+
+        # 1. y = r + γ (1 - d) min_j Q̄_j(s', ā'), ā' the smoothed target action.
+        with torch.no_grad():
+            a2 = smoothed_target_action(self.target_actor(s2), noise, c["target_noise"],
+                                        c["target_noise_clip"])
+            target = clipped_q_target(reward, done, *self.target_critic(s2, a2), c["gamma"])
+
+        # 2. Σ_j mean((Q_j(s, a) - y)²), one optimiser.
+        q1, q2 = self.critic(s, a)
+        critic_loss = (q1 - target).square().mean() + (q2 - target).square().mean()
+        self.critic_opt.zero_grad()
+        critic_loss.backward()
+        self.critic_opt.step()
+        stats = {"critic_loss": critic_loss.item()}
+        with torch.no_grad():
+            stats["q"] = self.critic(s, a)[0].mean().item()  # both critics run, as in the C++
+
+        # 3. Every policy_delay-th update: -mean Q1(s, μ(s)) on the actor, then Polyak on both
+        #    targets. Q1 is not frozen: its gradients are cleared by the next critic step.
+        self.updates += 1
+        if self.updates % c["policy_delay"] == 0:
+            actor_loss = -self.critic.q1(torch.cat([s, self.actor(s)], -1)).squeeze(-1).mean()
+            self.actor_opt.zero_grad()
+            actor_loss.backward()
+            self.actor_opt.step()
+            stats["actor_loss"] = actor_loss.item()
+            polyak_update(self.target_actor, self.actor, c["tau"])
+            polyak_update(self.target_critic, self.critic, c["tau"])
+        return stats
+
+
+AGENTS = {"lac": LacAgent, "sac": SacAgent, "td3": Td3Agent}
 
 
 def build_agent(name, obs_dim, seed):
     torch.manual_seed(seed)
     cfg = CONFIGS[name]
     agent = AGENTS[name](cfg, obs_dim, ACTION_DIM)
-    # Random transitions as bench update: s, s' ~ N(0, I), a from the stochastic actor,
+    # Random transitions as bench update: s, s' ~ N(0, I), a from the exploration policy,
     # c = mean |s|, r = -c, done at every 1000th step when the time limit is terminal.
     obs, next_obs = torch.randn(TRANSITIONS, obs_dim), torch.randn(TRANSITIONS, obs_dim)
-    with torch.no_grad():
-        action, _ = agent.actor.sample(obs)
+    action = agent.exploration_actions(obs)
     cost = obs.abs().mean(-1)
     truncated = (torch.arange(TRANSITIONS) % EPISODE_STEPS == EPISODE_STEPS - 1).float()
     done = truncated if cfg["terminal_at_time_limit"] else torch.zeros(TRANSITIONS)
@@ -371,6 +484,12 @@ def build_agent(name, obs_dim, seed):
 # Timing (one process)
 
 
+def median(values):
+    """values[n // 2] of the sorted values, as the C++ bench's median: for TD3's mix of critic-only
+    and delayed updates the mean of the two middle values would fall between the two kinds."""
+    return statistics.median_high(values)
+
+
 def gemm_gflops():
     a, b, c = torch.randn(256, 256), torch.randn(256, 256), torch.empty(256, 256)
     for _ in range(20):
@@ -381,7 +500,7 @@ def gemm_gflops():
         for _ in range(20):
             torch.mm(a, b, out=c)
         seconds.append((time.perf_counter() - start) / 20)
-    return 2.0 * 256 ** 3 / statistics.median(seconds) / 1e9
+    return 2.0 * 256 ** 3 / median(seconds) / 1e9
 
 
 def time_actions(agent, obs, deterministic):
@@ -391,7 +510,7 @@ def time_actions(agent, obs, deterministic):
         for _ in range(1000):
             agent.act(obs, deterministic)
         per_call.append(1e6 * (time.perf_counter() - start) / 1000)
-    return statistics.median(per_call)
+    return median(per_call)
 
 
 def bench(name, obs_dim, updates, warmup, seed):
@@ -408,7 +527,7 @@ def bench(name, obs_dim, updates, warmup, seed):
     return {"agent": name, "implementation": "python", "batch_size": cfg["batch_size"],
             "actor_widths": cfg["actor_widths"], "critic_widths": cfg["critic_widths"],
             "observation_dim": obs_dim, "updates": updates, "warmup": warmup,
-            "update_ms": statistics.median(update_ms), "update_ms_min": min(update_ms),
+            "update_ms": median(update_ms), "update_ms_min": min(update_ms),
             "action_us": time_actions(agent, obs, deterministic=False),
             "action_deterministic_us": time_actions(agent, obs, deterministic=True),
             "gemm_gflops": gemm_gflops(), "threads": torch.get_num_threads(),
@@ -437,6 +556,10 @@ def check(name, obs_dim, seed, steps=3):
             raise SystemExit(f"bench_peer --check: {name}: a parameter did not move")
     agent = build_agent(name, obs_dim, seed)
     s = agent.replay.obs[:agent.cfg["batch_size"]]
+    if name == "td3":
+        return dict({"seed": seed, "updates": runs[0], "bit_identical_rerun": runs[0] == runs[1],
+                     "every_actor_and_critic_parameter_moved": True},
+                    **check_td3_properties(agent, obs_dim, seed, s))
     with torch.no_grad():
         a, log_prob = agent.actor.sample(s)
         values = agent.critic(s, a)
@@ -459,6 +582,68 @@ def check(name, obs_dim, seed, steps=3):
     return result
 
 
+def check_td3_properties(agent, obs_dim, seed, s):
+    """TD3's properties on a fresh agent: the delayed actor and target steps, Polyak τ on them, the
+    smoothed target action and the clipped double-Q target, actions in [-1, 1]."""
+    c = agent.cfg
+    with torch.no_grad():
+        a = agent.actor(s)
+        values = torch.min(*agent.critic(s, a))
+
+    def unchanged(before, module):
+        return all(torch.equal(b, p) for b, p in zip(before, module.parameters()))
+
+    def polyak_exact(old_target, module, target):
+        return all(torch.equal(o.lerp(p, c["tau"]), q) for o, p, q in
+                   zip(old_target, module.parameters(), target.parameters()))
+
+    actor, critic = snapshot(agent.actor), snapshot(agent.critic)
+    target_actor, target_critic = snapshot(agent.target_actor), snapshot(agent.target_critic)
+    stats = [agent.update()]  # update 1: the critic step only (policy_delay 2)
+    first = {
+        "critic_moved_on_non_delayed_update": all_changed(critic, agent.critic),
+        "actor_unchanged_on_non_delayed_update": unchanged(actor, agent.actor),
+        "targets_unchanged_on_non_delayed_update": (unchanged(target_actor, agent.target_actor)
+                                                    and unchanged(target_critic,
+                                                                  agent.target_critic)),
+    }
+    actor = snapshot(agent.actor)
+    stats.append(agent.update())  # update 2: critic, actor, then Polyak on both targets
+    second = {
+        "actor_moved_on_delayed_update": all_changed(actor, agent.actor),
+        "targets_polyak_tau_on_delayed_update": (
+            polyak_exact(target_actor, agent.actor, agent.target_actor)
+            and polyak_exact(target_critic, agent.critic, agent.target_critic)),
+    }
+    stats += [agent.update() for _ in range(2)]
+    delayed = [(i + 1) % c["policy_delay"] == 0 for i in range(len(stats))]
+
+    # A large observation saturates tanh, so that the noise has to be clamped.
+    obs = 100.0 * np.random.default_rng(seed).standard_normal(obs_dim).astype(np.float32)
+    stochastic = np.stack([agent.act(obs) for _ in range(1000)])
+    with torch.no_grad():
+        mu = agent.actor(torch.as_tensor(obs).unsqueeze(0))[0].numpy()
+    stub_action = smoothed_target_action(torch.tensor([0.9, -0.9, 0.0]),
+                                         torch.tensor([5.0, -5.0, 1.0]), 0.2, 0.5)
+    stub_y = clipped_q_target(torch.zeros(2), torch.tensor([0.0, 1.0]), torch.ones(2),
+                              torch.full((2,), 2.0), 0.9)
+    return dict(
+        shapes={"critic": list(values.shape), "action": list(a.shape)},
+        initial_critic_mean=values.mean().item(),
+        losses_finite=all(math.isfinite(v) for u in stats for v in u.values()),
+        actor_loss_only_on_delayed_updates=all(("actor_loss" in u) == d
+                                               for u, d in zip(stats, delayed)),
+        **first, **second,
+        actions_in_unit_interval=bool(np.all(np.abs(stochastic) <= 1.0)),
+        stochastic_actions_vary=bool(np.unique(stochastic).size > 1),
+        deterministic_action_is_tanh_mu=bool(np.array_equal(agent.act(obs, True), mu)),
+        stub_smoothed_target_action_1_m1_0_2=bool(torch.allclose(
+            stub_action, torch.tensor([1.0, -1.0, 0.2]))),
+        stub_clipped_double_q_target_0_9_0=bool(torch.allclose(stub_y,
+                                                               torch.tensor([0.9, 0.0]))),
+    )
+
+
 def check_all(obs_dim, seed):
     u = torch.tensor([0.0, 1.0, -1.0, 5.0, -5.0, 20.0, -20.0])
     expected = torch.tensor([0.0, -0.86756166, -0.86756166, -8.61379644, -8.61379644,
@@ -469,7 +654,8 @@ def check_all(obs_dim, seed):
     return {"tanh_log_det": {"fp32_values": log_det.tolist(),
                              "matches_spec": bool(torch.allclose(log_det, expected, atol=1e-5)),
                              "fp64_identity_max_error_abs_u_le_8": identity},
-            "lac": check("lac", obs_dim, seed), "sac": check("sac", obs_dim, seed)}
+            "lac": check("lac", obs_dim, seed), "sac": check("sac", obs_dim, seed),
+            "td3": check("td3", obs_dim, seed)}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -485,6 +671,22 @@ def run_json(cmd, env=None):
     if start < 0:
         raise SystemExit(f"bench_peer: no JSON in the output of {' '.join(cmd)}:\n{text}")
     return json.JSONDecoder().raw_decode(text[start:])[0]
+
+
+def cpp_setting(report, key):
+    """batch_size, actor_widths or critic_widths of a C++ bench report: from its agent_config
+    (every default filled in), or top-level where a binary reports them there."""
+    if report.get(key) is not None:
+        return report[key]
+    config = report.get("agent_config") or {}
+    if key == "batch_size":
+        value = config.get(key)
+    else:  # actor_widths, critic_widths: the "widths" of the "actor" or "critic" block
+        value = (config.get(key[:-len("_widths")]) or {}).get("widths")
+    # The config reader stores integers it filled in as JSON numbers, possibly 256.0.
+    if isinstance(value, list):
+        return [int(v) if float(v).is_integer() else v for v in value]
+    return int(value) if isinstance(value, float) and value.is_integer() else value
 
 
 def read_first(path, prefix):
@@ -558,9 +760,10 @@ def compare(args):
                 py = run_json([sys.executable, os.path.abspath(__file__), "--agent", name,
                                "--seed", str(args.seed + r)] + common, env=python_env)
                 for key in ("batch_size", "actor_widths", "critic_widths", "observation_dim"):
-                    if cpp.get(key) != py.get(key):
-                        raise SystemExit(f"bench_peer: {name}: {key} differs: C++ {cpp.get(key)}, "
-                                         f"Python {py.get(key)} (update CONFIGS to match)")
+                    if cpp_setting(cpp, key) != py.get(key):
+                        raise SystemExit(f"bench_peer: {name}: {key} differs: C++ "
+                                         f"{cpp_setting(cpp, key)}, Python {py.get(key)} "
+                                         f"(update CONFIGS to match)")
                 samples[name]["cpp"].append(cpp)
                 samples[name]["python"].append(py)
                 print(f"round {r + 1}/{args.rounds} {name}: C++ {cpp['update_ms']:.2f} ms "
@@ -589,10 +792,9 @@ def compare(args):
         entry["cpp_gemm_kernel"] = cpp[0].get("gemm_kernel")
         entry["cpp_gemm_gflops"] = med(cpp, "gemm_gflops")
         entry["python_gemm_gflops"] = med(py, "gemm_gflops")
-        entry["gflop_per_update"] = cpp[0]["gflop_per_update"]
-        entry["batch_size"] = cpp[0]["batch_size"]
-        entry["actor_widths"] = cpp[0]["actor_widths"]
-        entry["critic_widths"] = cpp[0]["critic_widths"]
+        entry["gflop_per_update"] = cpp[0].get("gflop_per_update")  # null where not counted
+        for key in ("batch_size", "actor_widths", "critic_widths"):
+            entry[key] = cpp_setting(cpp[0], key)
         entry["per_round"] = {
             "cpp_update_ms": [run["update_ms"] for run in cpp],
             "python_update_ms": [run["update_ms"] for run in py],

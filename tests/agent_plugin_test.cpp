@@ -1,5 +1,6 @@
 // A new algorithm and a new prior need no edit to core/ or experiments/: both are defined and
-// registered here, in the test, and run through the trainer from the same config as LAC.
+// registered here, in the test (as they would be in algorithms/NAME/ or policies/control/), and
+// run through the trainer from the same config as LAC.
 #include <torch/script.h>
 #include <torch/torch.h>
 
@@ -21,10 +22,18 @@ namespace {
 
 int toy_updates = 0;
 
-// u = -gain · (newest absolute acceleration), the first observation entry. Learns nothing.
+// A newcomer's agent, written only against core/agent.h, the registry and LibTorch, with its own
+// replay vector and its own Adam. It controls by u = -gain · (newest absolute acceleration), the
+// first observation entry, and learns to predict the cost of a transition from its observation:
+// the loss it reports ("fit_loss") must fall as it trains.
 class ToyAgent : public Agent {
  public:
-  ToyAgent(double gain, const AgentSpec& spec) : gain_(gain), spec_(spec) {}
+  ToyAgent(double gain, const AgentSpec& spec)
+      : gain_(gain),
+        spec_(spec),
+        model_(torch::nn::Linear(spec.observation_dim, 16), torch::nn::Tanh(),
+               torch::nn::Linear(16, 1)),
+        optimizer_(model_->parameters(), torch::optim::AdamOptions(1e-2)) {}
 
   static std::unique_ptr<Agent> create(ConfigReader& block, const AgentSpec& spec) {
     return std::make_unique<ToyAgent>(block.number("gain", 0.05, Range::non_negative()), spec);
@@ -33,18 +42,51 @@ class ToyAgent : public Agent {
   void act(const float* observation, bool, float* action) override {
     action[0] = static_cast<float>(-gain_ * observation[0]);
   }
-  void observe(const Transition&) override { ++stored_; }
-  int64_t stored_transitions() const override { return stored_; }
+  void observe(const Transition& t) override {
+    observations_.insert(observations_.end(), t.observation, t.observation + spec_.observation_dim);
+    costs_.push_back(static_cast<float>(1e3 * t.cost));  // O(1) on this plant
+  }
+  int64_t stored_transitions() const override { return static_cast<int64_t>(costs_.size()); }
+  std::vector<std::string> stat_names() const override { return {"fit_loss"}; }
   UpdateStats update() override {
     ++toy_updates;
-    return {{"toy_updates", static_cast<double>(toy_updates)}};
+    const int64_t n = stored_transitions();
+    const torch::Tensor rows = torch::randint(n, {32}, torch::kLong);
+    const torch::Tensor s = torch::from_blob(observations_.data(), {n, spec_.observation_dim});
+    const torch::Tensor c = torch::from_blob(costs_.data(), {n});
+    const torch::Tensor loss =
+        (model_->forward(s.index_select(0, rows)).squeeze(-1) - c.index_select(0, rows))
+            .square()
+            .mean();
+    optimizer_.zero_grad();
+    loss.backward();
+    optimizer_.step();
+    return {{"fit_loss", loss.item<double>()}};
   }
   void save(const std::string& directory) const override {
     std::filesystem::create_directories(directory);
-    write_json_atomic(directory + "/toy.json", Json{{"stored", stored_}});
+    torch::serialize::OutputArchive archive, model, optimizer;
+    model_->save(model);
+    optimizer_.save(optimizer);
+    archive.write("model", model);
+    archive.write("optimizer", optimizer);
+    archive.write("observations", torch::tensor(observations_));
+    archive.write("costs", torch::tensor(costs_));
+    archive.save_to(directory + "/toy.pt");
   }
   void load(const std::string& directory) override {
-    stored_ = Json::parse(std::ifstream(directory + "/toy.json")).at("stored").get<int64_t>();
+    torch::serialize::InputArchive archive, model, optimizer;
+    archive.load_from(directory + "/toy.pt");
+    archive.read("model", model);
+    archive.read("optimizer", optimizer);
+    model_->load(model);
+    optimizer_.load(optimizer);
+    torch::Tensor observations, costs;
+    archive.read("observations", observations);
+    archive.read("costs", costs);
+    observations_.assign(observations.data_ptr<float>(),
+                         observations.data_ptr<float>() + observations.numel());
+    costs_.assign(costs.data_ptr<float>(), costs.data_ptr<float>() + costs.numel());
   }
   void export_policy(const std::string& path) const override {
     torch::jit::Module module("Toy");
@@ -58,7 +100,9 @@ class ToyAgent : public Agent {
  private:
   double gain_;
   AgentSpec spec_;
-  int64_t stored_ = 0;
+  torch::nn::Sequential model_;
+  torch::optim::Adam optimizer_;
+  std::vector<float> observations_, costs_;
 };
 
 // A damper on the measured velocity: force = -α · c · x'.
@@ -95,7 +139,7 @@ ConfigDocument run_config(const std::string& directory, const Json& agent, const
          {{"type", "record"}, {"path", "builtin:paper_like_train"}, {"interpolation", "hold"}}}}},
       {"prior", prior},
       {"agent", agent},
-      {"train", {{"episodes", 2}, {"learning_starts", 20}, {"checkpoint_every", 1}}},
+      {"train", {{"episodes", 4}, {"learning_starts", 20}, {"checkpoint_every", 1}}},
       {"eval", {{"every", 1}}}};
   return doc;
 }
@@ -110,9 +154,13 @@ TEST_CASE("a toy agent and a toy prior registered in a test train through the tr
   toy_updates = 0;
   Trainer trainer(std::move(doc), dir + "/run");
   REQUIRE(trainer.run(false) == 0);
-  // 2 episodes of 60 steps; updates once more than 20 transitions are stored.
-  CHECK(toy_updates == 120 - 20);
-  CHECK(std::filesystem::exists(dir + "/run/checkpoints/last/agent/toy.json"));
+  // 4 episodes of 60 steps; updates once more than 20 transitions are stored.
+  CHECK(toy_updates == 240 - 20);
+  // Its own stat is logged, and it learns: the fit improves from the first episode to the last.
+  const std::vector<double> fit = csv_column(dir + "/run/progress.csv", "fit_loss");
+  REQUIRE(fit.size() == 4);
+  CHECK(fit.back() < 0.5 * fit.front());
+  CHECK(std::filesystem::exists(dir + "/run/checkpoints/last/agent/toy.pt"));
   const Json config = Json::parse(std::ifstream(dir + "/run/config.json"));
   CHECK(config["agent"]["gain"] == 0.05);
   CHECK(config["prior"]["damping"] == 2.0);  // the toy prior's default, echoed

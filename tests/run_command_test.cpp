@@ -24,14 +24,6 @@ std::vector<std::string> header_of(const std::string& csv_path, int skip = 0) {
   return columns;
 }
 
-// Summary without its wall-clock fields (wall_seconds, timing): what must be identical between
-// equivalent runs.
-Json deterministic_part(Json summary) {
-  summary.erase("wall_seconds");
-  summary.erase("timing");
-  return summary;
-}
-
 }  // namespace
 
 TEST_CASE("a run directory holds every file and column, summary.json written last") {
@@ -107,59 +99,18 @@ TEST_CASE("an injected NaN stops the run as diverged, saying where") {
   CHECK(summary["training"]["episodes"] == 1);
 }
 
-namespace {
-
-// Runs `config` straight, and again with a SIGTERM after its second episode and --resume: the two
-// summaries must be the same. Returns the summary. The runs are long enough (kEpisodes) that the
-// signal lands well before the end, however fast the updates get.
-constexpr int kEpisodes = 24;
-
-Json check_interrupted_run_resumes_exactly(const Json& config_json) {
-  TempDir dir;
-  write_text(dir.file("config.json"), config_json.dump());
-  const std::string config = dir.file("config.json");
-
-  const CommandResult straight = run_guidedrl("run " + config + " --out " + dir.file("straight"));
-  REQUIRE(straight.status == 0);
-
-  // Start, wait for the second episode's row, check there is no summary yet, then SIGTERM.
-  const std::string run = dir.file("interrupted");
-  const std::string script =
-      std::string(GUIDEDRL_BINARY) + " run " + config + " --out " + run +
-      " >/dev/null 2>&1 & pid=$!; " + "while [ \"$(wc -l < " + run +
-      "/progress.csv 2>/dev/null || echo 0)\" -lt 3 ]; do sleep 0.02; done; " + "if [ -e " + run +
-      "/summary.json ]; then echo early; fi; " + "kill -TERM $pid; wait $pid; echo $?";
-  const std::string output = shell_output(script);
-  CHECK(output.find("early") == std::string::npos);
-  CHECK(output == "130\n");
-  const Json interrupted = read_json(run + "/summary.json");
-  CHECK(interrupted["status"] == "interrupted");
-  REQUIRE(interrupted["training"]["episodes"].get<int>() < kEpisodes);
-  CHECK(std::filesystem::exists(run + "/checkpoints/last/trainer.json"));
-
-  const CommandResult resumed = run_guidedrl("run " + config + " --out " + run + " --resume");
-  INFO(resumed.err);
-  REQUIRE(resumed.status == 0);
-  CHECK(deterministic_part(read_json(run + "/summary.json")) ==
-        deterministic_part(read_json(dir.file("straight/summary.json"))));
-  CHECK(line_count(read_text(run + "/progress.csv")) == kEpisodes + 1);
-  return read_json(dir.file("straight/summary.json"));
-}
-
-}  // namespace
-
 TEST_CASE(
     "SIGTERM saves and reports interrupted, and --resume ends where an uninterrupted run does") {
-  check_interrupted_run_resumes_exactly(tiny_config(kEpisodes));
+  check_interrupted_run_resumes_exactly(tiny_config(kInterruptedRunEpisodes));
 }
 
 TEST_CASE("a supervised run resumes to the same safety totals as an uninterrupted one") {
-  Json config = tiny_config(kEpisodes);
+  Json config = tiny_config(kInterruptedRunEpisodes);
   // A low limit, so that the supervisor takes over in every episode.
   config["safety"] = {{"limit", {{"fraction_of_uncontrolled", 0.5}}},
                       {"supervisor", {{"trigger", 0.6}, {"release", 0.4}, {"hold", 5}}}};
   const Json summary = check_interrupted_run_resumes_exactly(config);
-  CHECK(summary["safety"]["episodes_with_intervention"] == kEpisodes);
+  CHECK(summary["safety"]["episodes_with_intervention"] == kInterruptedRunEpisodes);
   CHECK(summary["safety"]["supervised_steps"].get<long>() > 0);
 }
 

@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <vector>
 
+#include "algorithms/common/agent_backend.h"
 #include "algorithms/lac/lac_autograd.h"
-#include "policies/agent_backend.h"
 #include "policies/networks/dense_kernels.h"
 #include "policies/networks/row_buffers.h"
 

@@ -4,8 +4,8 @@
 
 namespace guidedrl {
 
-OffPolicyOptions LacOptions::defaults() {
-  OffPolicyOptions d;
+MaxEntropyOptions LacOptions::defaults() {
+  MaxEntropyOptions d;
   d.action_scale = 1.0;
   d.gamma = 0.999;  // paper table: 0.998
   d.tau = 5e-3;
@@ -28,7 +28,7 @@ OffPolicyOptions LacOptions::defaults() {
 
 LacOptions LacOptions::from_config(ConfigReader& block, const AgentSpec& spec) {
   LacOptions o;
-  o.common = OffPolicyOptions::from_config(block, defaults(), spec);
+  o.common = MaxEntropyOptions::from_config(block, defaults(), spec);
   o.alpha3 = block.number("alpha3", o.alpha3, Range::non_negative());
   o.lambda = block.number("lambda", o.lambda, Range::closed(0.0, 1.0));
   const std::string output =
@@ -55,7 +55,7 @@ std::vector<std::string> LacOptions::unfused_keys() const {
 }
 
 LacBase::LacBase(const AgentSpec& spec, const LacOptions& options)
-    : OffPolicyAgent(spec, options.common, "lac"),
+    : MaxEntropyAgent(spec, options.common, "lac"),
       lac_(options),
       critic_(spec.observation_dim, spec.action_dim, options.common.critic,
               options.lyapunov_output),

@@ -3,12 +3,12 @@
 #include <string>
 #include <vector>
 
+#include "algorithms/common/max_entropy_agent.h"
+#include "algorithms/common/off_policy_options.h"
 #include "core/config.h"
 #include "policies/dual_variable.h"
 #include "policies/networks/lyapunov_critic.h"
 #include "policies/networks/squashed_gaussian_actor.h"
-#include "policies/off_policy_agent.h"
-#include "policies/off_policy_options.h"
 
 namespace guidedrl {
 
@@ -18,7 +18,7 @@ enum class TargetAction { kTargetActor, kActor };
 // LAC (Han et al. 2020) as algorithms.md describes it, registered as "lac". The keys after
 // `lambda` are ablation switches; their defaults are the paper's LAC.
 struct LacOptions {
-  OffPolicyOptions common = defaults();
+  MaxEntropyOptions common = defaults();
   double alpha3 = 0.995;  // weight of the cost in the Lyapunov decrease (released code)
   double lambda = 1.0;    // initial multiplier λ, clipped to [0, 1]
   LyapunovOutput lyapunov_output = LyapunovOutput::kSumOfSquares;
@@ -27,16 +27,16 @@ struct LacOptions {
   TargetAction target_action = TargetAction::kTargetActor;
 
   // The paper's values, with its released code's where the two differ (paper-method §6).
-  static OffPolicyOptions defaults();
+  static MaxEntropyOptions defaults();
   static LacOptions from_config(ConfigReader& block, const AgentSpec& spec);
   // The keys set to something the fused update (LacAgent) does not implement.
   std::vector<std::string> unfused_keys() const;
 };
 
-// What both LAC updates (LacAutogradAgent, LacAgent) share beyond OffPolicyAgent: the Lyapunov
+// What both LAC updates (LacAutogradAgent, LacAgent) share beyond MaxEntropyAgent: the Lyapunov
 // critic, its target, the target actor and the multiplier λ, initialised and checkpointed alike.
 // The update adds its optimisers.
-class LacBase : public OffPolicyAgent {
+class LacBase : public MaxEntropyAgent {
  public:
   LacBase(const AgentSpec& spec, const LacOptions& options);
 

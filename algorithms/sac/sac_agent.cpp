@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "algorithms/common/agent_backend.h"
 #include "algorithms/sac/sac_autograd.h"
-#include "policies/agent_backend.h"
 #include "policies/networks/row_buffers.h"
 
 namespace guidedrl {

@@ -6,7 +6,7 @@ namespace guidedrl {
 
 SacOptions SacOptions::from_config(ConfigReader& block, const AgentSpec& spec) {
   SacOptions o;
-  o.common = OffPolicyOptions::from_config(block, OffPolicyOptions{}, spec);
+  o.common = MaxEntropyOptions::from_config(block, MaxEntropyOptions{}, spec);
   o.twin_critics = block.boolean("twin_critics", o.twin_critics);
   return o;
 }
@@ -18,7 +18,7 @@ std::vector<std::string> SacOptions::unfused_keys() const {
 }
 
 SacBase::SacBase(const AgentSpec& spec, const SacOptions& options)
-    : OffPolicyAgent(spec, options.common, "sac"),
+    : MaxEntropyAgent(spec, options.common, "sac"),
       sac_(options),
       critic_(spec.observation_dim, spec.action_dim, options.common.critic),
       target_critic_(spec.observation_dim, spec.action_dim, options.common.critic) {

@@ -3,18 +3,18 @@
 #include <string>
 #include <vector>
 
+#include "algorithms/common/max_entropy_agent.h"
+#include "algorithms/common/off_policy_options.h"
 #include "core/config.h"
 #include "policies/networks/twin_q_critic.h"
-#include "policies/off_policy_agent.h"
-#include "policies/off_policy_options.h"
 
 namespace guidedrl {
 
 // SAC v2 with automatic entropy tuning (Haarnoja et al. 2018), registered as "sac".
-// SAC v2's defaults are OffPolicyOptions' own: lr 3e-4, γ 0.99, batch 256, 2 × 256 ReLU,
+// SAC v2's defaults are MaxEntropyOptions' own: lr 3e-4, γ 0.99, batch 256, 2 × 256 ReLU,
 // τ 0.005, log-std in [-20, 2], bootstrap on truncation.
 struct SacOptions {
-  OffPolicyOptions common;
+  MaxEntropyOptions common;
   bool twin_critics = true;  // clipped double Q; false: one Q network, no min
 
   // The keys set to something the fused update (SacAgent) does not implement.
@@ -22,9 +22,9 @@ struct SacOptions {
   static SacOptions from_config(ConfigReader& block, const AgentSpec& spec);
 };
 
-// What both SAC updates (SacAutogradAgent, SacAgent) share beyond OffPolicyAgent: the twin Q
+// What both SAC updates (SacAutogradAgent, SacAgent) share beyond MaxEntropyAgent: the twin Q
 // critics and their target, initialised and checkpointed alike. The update adds its optimisers.
-class SacBase : public OffPolicyAgent {
+class SacBase : public MaxEntropyAgent {
  public:
   SacBase(const AgentSpec& spec, const SacOptions& options);
 

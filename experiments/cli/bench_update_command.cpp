@@ -15,9 +15,9 @@
 #include <utility>
 #include <vector>
 
+#include "core/agent.h"
 #include "experiments/cli/command.h"
 #include "policies/networks/dense_kernels.h"
-#include "policies/off_policy_agent.h"
 
 namespace guidedrl {
 
@@ -97,33 +97,41 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
   ConfigReader block = doc.reader("agent");
   const AgentSpec spec{args.observation_dim, 1, 0};
   std::unique_ptr<Agent> agent = make_agent(block, spec);
-  const auto* off_policy = dynamic_cast<const OffPolicyAgent*>(agent.get());
+  const Json agent_config = doc.root["agent"];  // every default filled in by the agent's reader
 
-  // A replay buffer of random transitions, larger than the batch.
+  // Random transitions, until the agent has more than it needs for an update: at least 2000, and
+  // four batches where it samples a batch without replacement. An agent that consumes what it
+  // stored (an on-policy rollout) gets more whenever it wants none.
   auto generator = at::make_generator<at::CPUGeneratorImpl>(1);
-  const int64_t batch_size = off_policy ? off_policy->options().batch_size : 1;
-  const int64_t transitions =
-      std::max<int64_t>(4 * std::max(batch_size, agent->minimum_transitions()), 2000);
+  const int64_t transitions = std::max<int64_t>(4 * agent->minimum_transitions(), 2000);
   std::vector<float> action(1);
-  for (int64_t i = 0; i < transitions; ++i) {
+  int64_t observed = 0;
+  const auto observe_random = [&] {
     const torch::Tensor obs = torch::randn({args.observation_dim}, generator);
     const torch::Tensor next = torch::randn({args.observation_dim}, generator);
     agent->act(obs.data_ptr<float>(), false, action.data());
     const double cost = obs.abs().mean().item<double>();
     agent->observe({obs.data_ptr<float>(), action.data(), -cost, cost, next.data_ptr<float>(),
-                    false, i % 1000 == 999, true});
-  }
+                    false, ++observed % 1000 == 0, true});
+  };
+  const UpdateSchedule schedule{0, 1};
+  const auto update = [&] {
+    while (agent->updates_due(schedule) == 0) observe_random();
+    agent->update();
+  };
+  while (observed < transitions) observe_random();
 
-  for (int i = 0; i < args.warmup; ++i) agent->update();
+  for (int i = 0; i < args.warmup; ++i) update();
   // Updates and the floor's product alternate in short rounds, so that both are timed under the
   // same machine conditions: on a shared VM the speed drifts within seconds. Each round starts
   // with an untimed call of its own, so that neither is timed on caches the other one filled.
   GemmTimer pass_gemm(pass_product);
   std::vector<double> update_ms;
   while (static_cast<int>(update_ms.size()) < args.updates) {
-    agent->update();
+    update();
     for (int i = 0; i < kUpdatesPerRound && static_cast<int>(update_ms.size()) < args.updates;
          ++i) {
+      while (agent->updates_due(schedule) == 0) observe_random();
       const auto start = Clock::now();
       agent->update();
       update_ms.push_back(1e3 * elapsed_seconds(start));
@@ -148,7 +156,7 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
   const double action_deterministic_us = time_actions(true);
 
   const double gflops = pass_gemm.gflops();
-  const double update = median(update_ms);
+  const double update_median = median(update_ms);
   const std::optional<double> flops = agent->update_flops();
   // null where the agent does not count its operations
   const auto where_counted = [&](double per_flop) {
@@ -158,12 +166,9 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
   const Json report = {
       {"agent", args.agent},
       {"backend", agent->backend()},
-      {"batch_size", off_policy ? Json(batch_size) : Json(nullptr)},
-      {"actor_widths",
-       off_policy ? Json(off_policy->options().actor.network.widths) : Json(nullptr)},
-      {"critic_widths", off_policy ? Json(off_policy->options().critic.widths) : Json(nullptr)},
+      {"agent_config", agent_config},
       {"observation_dim", args.observation_dim},
-      {"update_ms", update},
+      {"update_ms", update_median},
       {"update_ms_min", *std::min_element(update_ms.begin(), update_ms.end())},
       {"gflop_per_update", where_counted(1e-9)},
       {"flop_count",
@@ -173,7 +178,7 @@ int bench_update(const BenchUpdateArguments& args, const CommonOptions& common) 
       {"gemm_gflops", gflops},
       {"torch_gemm_gflops", torch_gemm_gflops()},
       {"floor_ms", floor_ms},
-      {"efficiency", where_counted(1e3 / 1e9 / gflops / update)},
+      {"efficiency", where_counted(1e3 / 1e9 / gflops / update_median)},
       {"action_us", action_us},
       {"action_deterministic_us", action_deterministic_us},
       {"threads", at::get_num_threads()}};

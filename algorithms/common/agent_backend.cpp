@@ -1,4 +1,4 @@
-#include "policies/agent_backend.h"
+#include "algorithms/common/agent_backend.h"
 
 namespace guidedrl {
 
@@ -12,6 +12,10 @@ bool read_fused_backend(ConfigReader& block, const std::vector<std::string>& unf
                                          " = \"fused\"); use \"auto\" or \"autograd\"");
   }
   return true;
+}
+
+void read_autograd_backend(ConfigReader& block) {
+  block.string("backend", "auto", {"auto", "autograd"});
 }
 
 }  // namespace guidedrl

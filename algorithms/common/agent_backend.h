@@ -15,6 +15,9 @@ namespace guidedrl {
 // `unfused_keys` are the block's keys set to something the fused update does not implement;
 // "fused" with one of them is an InputError naming the first.
 bool read_fused_backend(ConfigReader& block, const std::vector<std::string>& unfused_keys);
+// Reads agent.backend for an algorithm that has only an autograd update: "auto" or "autograd"
+// (so that one sweep can set agent.backend across algorithms).
+void read_autograd_backend(ConfigReader& block);
 
 // The factory of an algorithm with a fused and an autograd update: reads its options, then
 // agent.backend, and builds the update the backend picks.

@@ -1,4 +1,4 @@
-#include "policies/off_policy_options.h"
+#include "algorithms/common/off_policy_options.h"
 
 #include <fmt/format.h>
 
@@ -24,7 +24,6 @@ double replay_bytes_per_transition(const AgentSpec& spec) {
 OffPolicyOptions OffPolicyOptions::from_config(ConfigReader& block,
                                                const OffPolicyOptions& defaults,
                                                const AgentSpec& spec) {
-  const int action_dim = spec.action_dim;
   OffPolicyOptions o;
   o.action_scale = block.number("action_scale", defaults.action_scale, Range::positive());
   o.gamma = block.number("gamma", defaults.gamma, Range::closed(0.0, 1.0));
@@ -53,22 +52,37 @@ OffPolicyOptions OffPolicyOptions::from_config(ConfigReader& block,
   o.lr_decay_steps =
       block.integer("lr_decay_steps", defaults.lr_decay_steps, Range::exact_non_negative());
   o.init = read_initialization(block, "init", defaults.init);
-  ConfigReader actor = block.child("actor");
-  o.actor = SquashedGaussianOptions::from_config(actor, defaults.actor);
-  actor.done();
   ConfigReader critic = block.child("critic");
   o.critic = MlpOptions::from_config(critic, defaults.critic);
   critic.done();
+  o.cost_scale = block.number("cost_scale", defaults.cost_scale, Range::positive());
+  o.normalize_observations =
+      block.string("observation_normalization", defaults.normalize_observations ? "running" : "none",
+                   {"none", "running"}) == "running";
+  o.n_step = static_cast<int>(block.integer("n_step", defaults.n_step, Range::closed(1, 1000)));
+  return o;
+}
+
+MaxEntropyOptions MaxEntropyOptions::from_config(ConfigReader& block,
+                                                 const MaxEntropyOptions& defaults,
+                                                 const AgentSpec& spec) {
+  MaxEntropyOptions o;
+  static_cast<OffPolicyOptions&>(o) = OffPolicyOptions::from_config(block, defaults, spec);
+  ConfigReader actor = block.child("actor");
+  o.actor = SquashedGaussianOptions::from_config(actor, defaults.actor);
+  actor.done();
   o.entropy_weight = block.number("entropy_weight", defaults.entropy_weight, Range::non_negative());
   o.learn_entropy_weight = block.boolean("learn_entropy_weight", defaults.learn_entropy_weight);
-  o.target_entropy = block.number("target_entropy", -static_cast<double>(action_dim));
-  o.cost_scale = block.number("cost_scale", defaults.cost_scale, Range::positive());
+  o.target_entropy = block.number("target_entropy", -static_cast<double>(spec.action_dim));
   return o;
 }
 
 std::vector<std::string> OffPolicyOptions::unfused_keys() const {
-  if (cost_scale != 1.0) return {"cost_scale"};
-  return {};
+  std::vector<std::string> keys;
+  if (cost_scale != 1.0) keys.push_back("cost_scale");
+  if (normalize_observations) keys.push_back("observation_normalization");
+  if (n_step != 1) keys.push_back("n_step");
+  return keys;
 }
 
 }  // namespace guidedrl

@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -34,6 +35,20 @@ struct CheckpointPart {
   static CheckpointPart of(const std::string& key, Part& part) {
     return {[&part, key](torch::serialize::OutputArchive& a) { write_part(a, key, part); },
             [&part, key](torch::serialize::InputArchive& a) { read_part(a, key, part); }};
+  }
+};
+
+// A count an agent keeps across checkpoints (updates done, for a delayed step).
+struct CheckpointCounter {
+  int64_t value = 0;
+
+  void save(torch::serialize::OutputArchive& archive) const {
+    archive.write("value", torch::tensor({value}));
+  }
+  void load(torch::serialize::InputArchive& archive) {
+    torch::Tensor saved;
+    archive.read("value", saved);
+    value = saved[0].item<int64_t>();
   }
 };
 
