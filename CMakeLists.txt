@@ -26,7 +26,7 @@ set(BLA_VENDOR Generic)
 find_package(BLAS REQUIRED)
 
 # One library per top-level folder keeps the dependency direction explicit:
-#   core  <-  policies  <-  envs, algorithms  <-  experiments
+#   core  <-  envs, policies;  policies  <-  algorithms;  envs, algorithms  <-  experiments
 # They are object libraries: components register themselves by name from static initialisers,
 # and an executable that links the objects directly keeps every registration.
 function(guidedrl_library name folder)
@@ -43,7 +43,7 @@ target_link_libraries(guidedrl_core PUBLIC ${TORCH_LIBRARIES} Eigen3::Eigen nloh
 guidedrl_library(guidedrl_policies policies)
 # GCC vectorises the activation selects only when it may assume that float operations do not
 # trap; the values computed are the same.
-set_source_files_properties(policies/networks/dense_kernels.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(policies/fused/kernels/dense_kernels.cpp PROPERTIES COMPILE_OPTIONS
                             -fno-trapping-math)
 # at::parallel_for splits the AVX-512 and AVX2 products over `guidedrl --threads` only where they
 # are compiled with OpenMP, LibTorch's own thread pool (libgomp). GCC 12's AVX-512 shuffle
@@ -51,29 +51,31 @@ set_source_files_properties(policies/networks/dense_kernels.cpp PROPERTIES COMPI
 # must round as the separate loops do, which GCC's default contraction of a * b + c into an FMA
 # would not.
 set(product_options "${OpenMP_CXX_FLAGS};-Wno-maybe-uninitialized;-ffp-contract=off")
-set_source_files_properties(policies/networks/avx512_gemm.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(policies/fused/kernels/avx512_gemm.cpp PROPERTIES COMPILE_OPTIONS
                             "${product_options}")
 # Every loop of the AVX2 product starts on a 64-byte line, so that its tile's inner loop (about
 # 120 bytes) does: where GCC happened to place it, the same loop measured up to 9 % slower in
 # some builds (Zen 3; the AVX-512 kernel was not measured).
-set_source_files_properties(policies/networks/avx2_gemm.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(policies/fused/kernels/avx2_gemm.cpp PROPERTIES COMPILE_OPTIONS
                             "${product_options};-falign-loops=64")
-set_source_files_properties(policies/networks/avx512_rows.cpp
-                            policies/networks/avx512_narrow_gemm.cpp
-                            policies/networks/avx2_rows.cpp policies/networks/avx2_narrow_gemm.cpp
+set_source_files_properties(policies/fused/kernels/avx512_rows.cpp
+                            policies/fused/kernels/avx512_narrow_gemm.cpp
+                            policies/fused/kernels/avx2_rows.cpp
+                            policies/fused/kernels/avx2_narrow_gemm.cpp
                             PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-ffp-contract=off")
 # Adam's square root vectorises only when it need not set errno (its argument is never negative).
 # Its AVX clones must not contract a * b + c into one rounding that the tensor arithmetic it
 # reproduces does not have (GCC contracts by default in C++); its explicit std::fma stays.
-set_source_files_properties(policies/flat_adam.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(policies/optim/flat_adam.cpp PROPERTIES COMPILE_OPTIONS
                             "-fno-math-errno;-ffp-contract=off")
 target_link_libraries(guidedrl_policies PUBLIC guidedrl_core BLAS::BLAS OpenMP::OpenMP_CXX)
 guidedrl_library(guidedrl_envs envs)
-target_link_libraries(guidedrl_envs PUBLIC guidedrl_policies)
+target_link_libraries(guidedrl_envs PUBLIC guidedrl_core)
 guidedrl_library(guidedrl_algorithms algorithms)
 target_link_libraries(guidedrl_algorithms PUBLIC guidedrl_policies)
 guidedrl_library(guidedrl_experiments experiments)
-target_link_libraries(guidedrl_experiments PUBLIC guidedrl_envs guidedrl_algorithms CLI11::CLI11)
+target_link_libraries(guidedrl_experiments PUBLIC guidedrl_envs guidedrl_policies
+                                                   guidedrl_algorithms CLI11::CLI11)
 target_compile_definitions(guidedrl_experiments PRIVATE GUIDEDRL_VERSION="${PROJECT_VERSION}")
 # The revision that run directories record is read at every build, not once at configure time:
 # a binary rebuilt after a commit must not report the commit it was configured at.

@@ -6,8 +6,8 @@
 #include "core/env.h"
 #include "envs/duffing_oscillator.h"
 #include "envs/ground_motion/ground_acceleration_track.h"
+#include "envs/guided_controller.h"
 #include "envs/observation_history.h"
-#include "policies/guided_controller.h"
 
 namespace guidedrl {
 

@@ -2,8 +2,8 @@
 
 #include <Eigen/Dense>
 
-#include "policies/lqr_prior.h"
-#include "policies/riccati.h"
+#include "policies/control/lqr_prior.h"
+#include "policies/control/riccati.h"
 
 namespace guidedrl {
 

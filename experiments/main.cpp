@@ -12,7 +12,7 @@
 #include "core/config.h"
 #include "core/error.h"
 #include "experiments/cli/command.h"
-#include "policies/networks/dense_kernels.h"
+#include "policies/fused/kernels/dense_kernels.h"
 
 namespace {
 

@@ -4,7 +4,7 @@
 
 #include "core/config.h"
 #include "core/env.h"
-#include "policies/safety_shield.h"
+#include "policies/safety/safety_shield.h"
 
 namespace guidedrl {
 

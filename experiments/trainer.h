@@ -11,7 +11,7 @@
 #include "experiments/evaluation.h"
 #include "experiments/held_transitions.h"
 #include "experiments/run_options.h"
-#include "policies/safety_shield.h"
+#include "policies/safety/safety_shield.h"
 
 namespace guidedrl {
 

@@ -10,10 +10,10 @@
 #include "core/agent.h"
 #include "core/replay_buffer.h"
 #include "policies/checkpoint_parts.h"
-#include "policies/dual_variable.h"
 #include "policies/networks/single_observation_actor.h"
 #include "policies/networks/squashed_gaussian_actor.h"
 #include "policies/off_policy_options.h"
+#include "policies/optim/dual_variable.h"
 
 namespace guidedrl {
 

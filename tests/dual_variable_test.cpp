@@ -1,4 +1,4 @@
-#include "policies/dual_variable.h"
+#include "policies/optim/dual_variable.h"
 
 #include <torch/torch.h>
 
@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "agent_test_support.h"
-#include "policies/torch_adam.h"
+#include "policies/optim/torch_adam.h"
 
 using namespace guidedrl;
 using guidedrl::testing::reread;

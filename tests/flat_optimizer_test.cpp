@@ -7,10 +7,10 @@
 #include <vector>
 
 #include "agent_test_support.h"
-#include "policies/flat_adam.h"
 #include "policies/networks/mlp.h"
-#include "policies/polyak.h"
-#include "policies/torch_adam.h"
+#include "policies/optim/flat_adam.h"
+#include "policies/optim/polyak.h"
+#include "policies/optim/torch_adam.h"
 
 using namespace guidedrl;
 using namespace guidedrl::testing;

@@ -14,11 +14,11 @@
 #include <random>
 #include <vector>
 
-#include "policies/networks/avx2_gemm.h"
-#include "policies/networks/avx2_narrow_gemm.h"
-#include "policies/networks/avx512_gemm.h"
-#include "policies/networks/avx512_narrow_gemm.h"
-#include "policies/networks/dense_kernels.h"
+#include "policies/fused/kernels/avx2_gemm.h"
+#include "policies/fused/kernels/avx2_narrow_gemm.h"
+#include "policies/fused/kernels/avx512_gemm.h"
+#include "policies/fused/kernels/avx512_narrow_gemm.h"
+#include "policies/fused/kernels/dense_kernels.h"
 
 using namespace guidedrl::dense;
 using guidedrl::Activation;

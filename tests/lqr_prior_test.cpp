@@ -1,8 +1,8 @@
-#include "policies/lqr_prior.h"
+#include "policies/control/lqr_prior.h"
 
 #include <catch2/catch.hpp>
 
-#include "policies/riccati.h"
+#include "policies/control/riccati.h"
 #include "test_support.h"
 
 using namespace guidedrl;

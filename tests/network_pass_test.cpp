@@ -6,9 +6,9 @@
 #include <catch2/catch.hpp>
 #include <vector>
 
-#include "policies/flat_parameters.h"
-#include "policies/networks/mlp_pass.h"
-#include "policies/networks/squashed_gaussian_pass.h"
+#include "policies/fused/flat_parameters.h"
+#include "policies/fused/mlp_pass.h"
+#include "policies/fused/squashed_gaussian_pass.h"
 
 using namespace guidedrl;
 

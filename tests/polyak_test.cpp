@@ -1,4 +1,4 @@
-#include "policies/polyak.h"
+#include "policies/optim/polyak.h"
 
 #include <torch/torch.h>
 

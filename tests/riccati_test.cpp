@@ -1,4 +1,4 @@
-#include "policies/riccati.h"
+#include "policies/control/riccati.h"
 
 #include <array>
 #include <catch2/catch.hpp>

@@ -1,7 +1,7 @@
 // The safety shield (`safety` block): the supervisor's trigger, release and hold, the one-step
 // prediction, the RL authority limits, and training with a scripted actor that drives the
 // structure towards the limit.
-#include "policies/safety_shield.h"
+#include "policies/safety/safety_shield.h"
 
 #include <catch2/catch.hpp>
 #include <cmath>

@@ -6,8 +6,8 @@
 
 #include "algorithms/lac/lac_autograd.h"
 #include "policies/agent_backend.h"
-#include "policies/networks/dense_kernels.h"
-#include "policies/networks/row_buffers.h"
+#include "policies/fused/kernels/dense_kernels.h"
+#include "policies/fused/row_buffers.h"
 
 namespace guidedrl {
 

@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "algorithms/lac/lac_base.h"
-#include "policies/flat_adam.h"
-#include "policies/networks/mlp_pass.h"
-#include "policies/networks/squashed_gaussian_pass.h"
+#include "policies/fused/mlp_pass.h"
+#include "policies/fused/squashed_gaussian_pass.h"
+#include "policies/optim/flat_adam.h"
 
 namespace guidedrl {
 

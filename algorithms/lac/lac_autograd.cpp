@@ -1,8 +1,8 @@
 // LAC on autograd, following the sequential update of algorithms.md step by step.
 #include "algorithms/lac/lac_autograd.h"
 
-#include "policies/polyak.h"
-#include "policies/torch_adam.h"
+#include "policies/optim/polyak.h"
+#include "policies/optim/torch_adam.h"
 
 namespace guidedrl {
 

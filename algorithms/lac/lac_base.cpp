@@ -1,6 +1,6 @@
 #include "algorithms/lac/lac_base.h"
 
-#include "policies/polyak.h"
+#include "policies/optim/polyak.h"
 
 namespace guidedrl {
 

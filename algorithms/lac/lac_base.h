@@ -4,11 +4,11 @@
 #include <vector>
 
 #include "core/config.h"
-#include "policies/dual_variable.h"
 #include "policies/networks/lyapunov_critic.h"
 #include "policies/networks/squashed_gaussian_actor.h"
 #include "policies/off_policy_agent.h"
 #include "policies/off_policy_options.h"
+#include "policies/optim/dual_variable.h"
 
 namespace guidedrl {
 

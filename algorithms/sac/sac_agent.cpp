@@ -6,7 +6,7 @@
 
 #include "algorithms/sac/sac_autograd.h"
 #include "policies/agent_backend.h"
-#include "policies/networks/row_buffers.h"
+#include "policies/fused/row_buffers.h"
 
 namespace guidedrl {
 

@@ -1,8 +1,8 @@
 // SAC v2 on autograd, following algorithms.md step by step.
 #include "algorithms/sac/sac_autograd.h"
 
-#include "policies/polyak.h"
-#include "policies/torch_adam.h"
+#include "policies/optim/polyak.h"
+#include "policies/optim/torch_adam.h"
 
 namespace guidedrl {
 

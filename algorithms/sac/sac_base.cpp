@@ -1,6 +1,6 @@
 #include "algorithms/sac/sac_base.h"
 
-#include "policies/polyak.h"
+#include "policies/optim/polyak.h"
 
 namespace guidedrl {
 

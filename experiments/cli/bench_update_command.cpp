@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "experiments/cli/command.h"
-#include "policies/networks/dense_kernels.h"
+#include "policies/fused/kernels/dense_kernels.h"
 #include "policies/off_policy_agent.h"
 
 namespace guidedrl {

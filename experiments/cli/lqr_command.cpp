@@ -5,7 +5,7 @@
 #include "envs/duffing_env.h"
 #include "experiments/cli/command.h"
 #include "experiments/run_metadata.h"
-#include "policies/lqr_prior.h"
+#include "policies/control/lqr_prior.h"
 
 namespace guidedrl {
 

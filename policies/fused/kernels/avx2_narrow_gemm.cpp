@@ -1,41 +1,42 @@
-#include "policies/networks/avx512_narrow_gemm.h"
+#include "policies/fused/kernels/avx2_narrow_gemm.h"
+
+#include <immintrin.h>
 
 #include <algorithm>
 #include <stdexcept>
 
-#include "policies/networks/avx512_gemm.h"
-#include "policies/networks/avx512_transpose.h"
+#include "policies/fused/kernels/avx2_simd.h"
 
 namespace guidedrl::dense {
 
 namespace {
 
-// A block is 64 rows, four vectors of 16: with two columns that is eight independent chains,
+// A block is 32 rows, four vectors of 8: with two columns that is eight independent chains,
 // enough to cover the fused multiply-add's latency. op(a) is packed 64 deep at a time, so that
-// the packed block (16 KB) stays in L1.
+// the packed block (8 KB) stays in L1.
 constexpr int64_t kGroups = 4;
-constexpr int64_t kBlockRows = 16 * kGroups;
+constexpr int64_t kBlockRows = 8 * kGroups;
 constexpr int64_t kDepthChunk = 64;
 
 // packed[kk][r] = op(a)(i0 + r, k0 + kk) for r < rows, zero for rows <= r < kBlockRows.
-GUIDEDRL_AVX512 void pack_rows(bool trans_a, const float* a, int64_t lda, int64_t i0, int64_t rows,
-                               int64_t k0, int64_t kc, float* packed) {
+GUIDEDRL_AVX2 void pack_rows(bool trans_a, const float* a, int64_t lda, int64_t i0, int64_t rows,
+                             int64_t k0, int64_t kc, float* packed) {
   for (int64_t g = 0; g < kGroups; ++g) {
-    const int64_t first = i0 + 16 * g, count = std::clamp<int64_t>(rows - 16 * g, 0, 16);
-    float* out = packed + 16 * g;
+    const int64_t first = i0 + 8 * g, count = std::clamp<int64_t>(rows - 8 * g, 0, 8);
+    float* out = packed + 8 * g;
     if (count == 0) {  // past the last row: zeros, without forming a pointer beyond a
       for (int64_t kk = 0; kk < kc; ++kk)
-        _mm512_storeu_ps(out + kk * kBlockRows, _mm512_setzero_ps());
+        _mm256_storeu_ps(out + kk * kBlockRows, _mm256_setzero_ps());
       continue;
     }
     if (trans_a) {  // op(a)(r, kk) = a[kk lda + r]: the group's rows are contiguous in a
-      const __mmask16 valid = first_lanes(count);
+      const __m256i valid = first_lanes8(count);
       for (int64_t kk = 0; kk < kc; ++kk) {
-        _mm512_storeu_ps(out + kk * kBlockRows,
-                         _mm512_maskz_loadu_ps(valid, a + (k0 + kk) * lda + first));
+        _mm256_storeu_ps(out + kk * kBlockRows,
+                         _mm256_maskload_ps(a + (k0 + kk) * lda + first, valid));
       }
     } else {
-      transpose_rows(a + first * lda + k0, lda, count, kc, out, kBlockRows, 0xFFFF);
+      transpose_rows8(a + first * lda + k0, lda, count, kc, out, kBlockRows, 8);
     }
   }
 }
@@ -49,37 +50,37 @@ struct Output {
 };
 
 template <int kColumns>
-GUIDEDRL_AVX512 void multiply_block(bool trans_a, bool trans_b, int64_t i0, int64_t rows, int64_t k,
-                                    const float* a, int64_t lda, const float* b, int64_t ldb,
-                                    bool accumulate, const Output& out, float* packed) {
+GUIDEDRL_AVX2 void multiply_block(bool trans_a, bool trans_b, int64_t i0, int64_t rows, int64_t k,
+                                  const float* a, int64_t lda, const float* b, int64_t ldb,
+                                  bool accumulate, const Output& out, float* packed) {
   for (int64_t d0 = 0; d0 < k; d0 += kDepthBlock) {
     const int64_t depth_end = std::min(k, d0 + kDepthBlock);
-    __m512 sum[kGroups][kColumns];
+    __m256 sum[kGroups][kColumns];
     for (auto& group : sum) {
-      for (auto& column : group) column = _mm512_setzero_ps();
+      for (auto& column : group) column = _mm256_setzero_ps();
     }
     for (int64_t k0 = d0; k0 < depth_end; k0 += kDepthChunk) {
       const int64_t kc = std::min(kDepthChunk, depth_end - k0);
       pack_rows(trans_a, a, lda, i0, rows, k0, kc, packed);
       for (int64_t kk = 0; kk < kc; ++kk) {
-        __m512 b_value[kColumns];
+        __m256 b_value[kColumns];
         for (int j = 0; j < kColumns; ++j) {
-          b_value[j] = _mm512_set1_ps(trans_b ? b[j * ldb + k0 + kk] : b[(k0 + kk) * ldb + j]);
+          b_value[j] = _mm256_set1_ps(trans_b ? b[j * ldb + k0 + kk] : b[(k0 + kk) * ldb + j]);
         }
 #pragma GCC unroll 4
         for (int g = 0; g < kGroups; ++g) {
-          const __m512 column = _mm512_loadu_ps(packed + kk * kBlockRows + 16 * g);
+          const __m256 column = _mm256_loadu_ps(packed + kk * kBlockRows + 8 * g);
           for (int j = 0; j < kColumns; ++j)
-            sum[g][j] = _mm512_fmadd_ps(column, b_value[j], sum[g][j]);
+            sum[g][j] = _mm256_fmadd_ps(column, b_value[j], sum[g][j]);
         }
       }
     }
     const bool add = accumulate || d0 > 0;
-    alignas(64) float lanes[16];
+    alignas(32) float lanes[8];
     for (int g = 0; g < kGroups; ++g) {
-      const int64_t first = i0 + 16 * g, count = std::min<int64_t>(rows - 16 * g, 16);
+      const int64_t first = i0 + 8 * g, count = std::min<int64_t>(rows - 8 * g, 8);
       for (int j = 0; j < kColumns; ++j) {
-        _mm512_store_ps(lanes, sum[g][j]);
+        _mm256_store_ps(lanes, sum[g][j]);
         for (int64_t r = 0; r < count; ++r) {
           float& element = out.at(first + r, j);
           element = add ? lanes[r] + element : lanes[r];
@@ -91,10 +92,10 @@ GUIDEDRL_AVX512 void multiply_block(bool trans_a, bool trans_b, int64_t i0, int6
 
 }  // namespace
 
-void avx512_narrow_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k,
-                         const float* a, int64_t lda, const float* b, int64_t ldb, bool accumulate,
-                         float* c, int64_t ldc, bool transposed_c) {
-  if (n > kNarrowMaxWidth) throw std::logic_error("avx512_narrow_sgemm: too many columns");
+void avx2_narrow_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a,
+                       int64_t lda, const float* b, int64_t ldb, bool accumulate, float* c,
+                       int64_t ldc, bool transposed_c) {
+  if (n > kNarrowMaxWidth) throw std::logic_error("avx2_narrow_sgemm: too many columns");
   if (m == 0 || n == 0) return;
   const Output out{c, ldc, transposed_c};
   if (k == 0) {
@@ -105,7 +106,7 @@ void avx512_narrow_sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64
     }
     return;
   }
-  alignas(64) float packed[kDepthChunk * kBlockRows];
+  alignas(32) float packed[kDepthChunk * kBlockRows];
   for (int64_t i0 = 0; i0 < m; i0 += kBlockRows) {
     const int64_t rows = std::min(kBlockRows, m - i0);
     if (n == 1) {

@@ -1,4 +1,4 @@
-#include "policies/torch_adam.h"
+#include "policies/optim/torch_adam.h"
 
 namespace guidedrl {
 

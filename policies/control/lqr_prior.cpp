@@ -1,8 +1,8 @@
-#include "policies/lqr_prior.h"
+#include "policies/control/lqr_prior.h"
 
 #include <fmt/format.h>
 
-#include "policies/riccati.h"
+#include "policies/control/riccati.h"
 
 namespace guidedrl {
 

@@ -1,11 +1,11 @@
-#include "policies/flat_adam.h"
+#include "policies/optim/flat_adam.h"
 
 #include <ATen/Parallel.h>
 
 #include <cmath>
 #include <stdexcept>
 
-#include "policies/adam_constants.h"
+#include "policies/optim/adam_constants.h"
 
 namespace guidedrl {
 

@@ -2,7 +2,7 @@
 
 #include <cstdint>
 
-#include "policies/networks/simd_gemm.h"
+#include "policies/fused/kernels/simd_gemm.h"
 
 // avx2_gemm.h's product for one or two columns (or rows, as a transpose), where its 16-column
 // tile would compute mostly zeros: 32 rows as four vectors, eight independent chains.

@@ -1,4 +1,4 @@
-#include "policies/guided_controller.h"
+#include "envs/guided_controller.h"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "policies/safety_shield.h"
+#include "policies/safety/safety_shield.h"
 
 #include <fmt/format.h>
 
@@ -7,7 +7,7 @@
 
 #include "core/env.h"
 #include "core/error.h"
-#include "policies/riccati.h"
+#include "policies/control/riccati.h"
 
 namespace guidedrl {
 

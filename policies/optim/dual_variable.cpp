@@ -1,9 +1,9 @@
-#include "policies/dual_variable.h"
+#include "policies/optim/dual_variable.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "policies/adam_constants.h"
+#include "policies/optim/adam_constants.h"
 
 namespace guidedrl {
 

@@ -1,8 +1,8 @@
-#include "policies/networks/avx2_rows.h"
+#include "policies/fused/kernels/avx2_rows.h"
 
 #include <immintrin.h>
 
-#include "policies/networks/avx2_simd.h"
+#include "policies/fused/kernels/avx2_simd.h"
 
 namespace guidedrl::dense {
 

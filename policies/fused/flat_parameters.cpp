@@ -1,4 +1,4 @@
-#include "policies/flat_parameters.h"
+#include "policies/fused/flat_parameters.h"
 
 namespace guidedrl {
 

@@ -2,7 +2,7 @@
 
 #include <torch/torch.h>
 
-#include "policies/flat_parameters.h"
+#include "policies/fused/flat_parameters.h"
 
 namespace guidedrl {
 

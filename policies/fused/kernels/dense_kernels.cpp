@@ -1,4 +1,4 @@
-#include "policies/networks/dense_kernels.h"
+#include "policies/fused/kernels/dense_kernels.h"
 
 #include <cblas.h>
 
@@ -8,12 +8,12 @@
 #include <string>
 
 #include "core/error.h"
-#include "policies/networks/avx2_gemm.h"
-#include "policies/networks/avx2_narrow_gemm.h"
-#include "policies/networks/avx2_rows.h"
-#include "policies/networks/avx512_gemm.h"
-#include "policies/networks/avx512_narrow_gemm.h"
-#include "policies/networks/avx512_rows.h"
+#include "policies/fused/kernels/avx2_gemm.h"
+#include "policies/fused/kernels/avx2_narrow_gemm.h"
+#include "policies/fused/kernels/avx2_rows.h"
+#include "policies/fused/kernels/avx512_gemm.h"
+#include "policies/fused/kernels/avx512_narrow_gemm.h"
+#include "policies/fused/kernels/avx512_rows.h"
 
 namespace guidedrl::dense {
 

@@ -2,7 +2,7 @@
 
 #include <cstdint>
 
-#include "policies/networks/simd_gemm.h"
+#include "policies/fused/kernels/simd_gemm.h"
 
 // The network passes' matrix product with AVX2 and FMA, for CPUs that have those but not AVX-512
 // (AMD Zen 1 to 3, Intel's from Haswell on without AVX-512). It sums each element as

@@ -7,7 +7,7 @@
 
 #include "core/config.h"
 #include "core/prior.h"
-#include "policies/lqr_prior.h"
+#include "policies/control/lqr_prior.h"
 
 namespace guidedrl {
 

@@ -44,7 +44,8 @@ struct LqrDesign {
 };
 
 // Solves the Riccati equation of the options (or takes the explicit gain). Throws
-// RiccatiInputError (policies/riccati.h) when the design problem has no stabilising solution.
+// RiccatiInputError (policies/control/riccati.h) when the design problem has no stabilising
+// solution.
 LqrDesign design_lqr(const LqrPriorOptions& options);
 
 // The same, reporting a failed Riccati precondition at the key of `block` it came from

@@ -2,7 +2,7 @@
 
 #include <cstdint>
 
-#include "policies/networks/simd_gemm.h"
+#include "policies/fused/kernels/simd_gemm.h"
 
 // A single-precision matrix product with AVX-512 for products of one or two columns (the
 // actor's heads of one action, an action's column of an input gradient), where the 32-column

@@ -1,4 +1,4 @@
-#include "policies/networks/avx2_gemm.h"
+#include "policies/fused/kernels/avx2_gemm.h"
 
 #include <ATen/Parallel.h>
 #include <immintrin.h>
@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "policies/networks/avx2_simd.h"
-#include "policies/networks/parallel_in_turn.h"
+#include "policies/fused/kernels/avx2_simd.h"
+#include "policies/fused/parallel_in_turn.h"
 
 namespace guidedrl::dense {
 

@@ -1,4 +1,4 @@
-#include "policies/networks/avx512_gemm.h"
+#include "policies/fused/kernels/avx512_gemm.h"
 
 #include <ATen/Parallel.h>
 #include <immintrin.h>
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "policies/networks/avx512_transpose.h"
+#include "policies/fused/kernels/avx512_transpose.h"
 
 namespace guidedrl::dense {
 

@@ -1,9 +1,9 @@
-#include "policies/networks/mlp_pass.h"
+#include "policies/fused/mlp_pass.h"
 
 #include <algorithm>
 #include <stdexcept>
 
-#include "policies/networks/dense_kernels.h"
+#include "policies/fused/kernels/dense_kernels.h"
 
 namespace guidedrl {
 

@@ -2,7 +2,7 @@
 
 #include <cstdint>
 
-#include "policies/networks/simd_gemm.h"
+#include "policies/fused/kernels/simd_gemm.h"
 
 // A single-precision matrix product with AVX-512 for the network passes' shapes. The environment
 // pins OpenBLAS to its AVX2 ("Haswell") kernels, which run at that instruction set's peak on

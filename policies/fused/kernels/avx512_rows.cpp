@@ -1,8 +1,8 @@
-#include "policies/networks/avx512_rows.h"
+#include "policies/fused/kernels/avx512_rows.h"
 
 #include <immintrin.h>
 
-#include "policies/networks/avx512_transpose.h"
+#include "policies/fused/kernels/avx512_transpose.h"
 
 namespace guidedrl::dense {
 

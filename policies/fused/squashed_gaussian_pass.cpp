@@ -1,4 +1,4 @@
-#include "policies/networks/squashed_gaussian_pass.h"
+#include "policies/fused/squashed_gaussian_pass.h"
 
 #include <cmath>
 #include <stdexcept>
