@@ -27,6 +27,7 @@ find_package(BLAS REQUIRED)
 
 # One library per top-level folder keeps the dependency direction explicit:
 #   core  <-  envs, policies;  policies  <-  algorithms;  envs, algorithms  <-  experiments
+# (scripts/check_layering.sh, the `layering` test, holds the includes to it).
 # They are object libraries: components register themselves by name from static initialisers,
 # and an executable that links the objects directly keeps every registration.
 function(guidedrl_library name folder)

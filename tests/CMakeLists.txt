@@ -50,3 +50,8 @@ endif()
 # scripts/test.sh excludes it (-LE slurm); run it with `ctest --test-dir build -L slurm`.
 add_test(NAME slurm_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_sweep_test.sh $<TARGET_FILE:guidedrl>)
 set_tests_properties(slurm_sweep PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 400)
+
+# The include direction of the top-level folders (scripts/check_layering.sh): one line per
+# offending include.
+add_test(NAME layering
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_layering.sh ${PROJECT_SOURCE_DIR})
