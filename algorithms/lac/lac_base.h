@@ -6,9 +6,9 @@
 #include "algorithms/common/max_entropy_agent.h"
 #include "algorithms/common/off_policy_options.h"
 #include "core/config.h"
-#include "policies/dual_variable.h"
 #include "policies/networks/lyapunov_critic.h"
 #include "policies/networks/squashed_gaussian_actor.h"
+#include "policies/optim/dual_variable.h"
 
 namespace guidedrl {
 

@@ -9,7 +9,7 @@
 #include "core/registry.h"
 #include "policies/networks/actor_export.h"
 #include "policies/networks/squashed_gaussian_actor.h"
-#include "policies/torch_adam.h"
+#include "policies/optim/torch_adam.h"
 
 namespace guidedrl {
 

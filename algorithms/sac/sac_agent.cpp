@@ -6,7 +6,7 @@
 
 #include "algorithms/common/agent_backend.h"
 #include "algorithms/sac/sac_autograd.h"
-#include "policies/networks/row_buffers.h"
+#include "policies/fused/row_buffers.h"
 
 namespace guidedrl {
 

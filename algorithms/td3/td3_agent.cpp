@@ -6,8 +6,8 @@
 #include "algorithms/common/agent_backend.h"
 #include "core/registry.h"
 #include "policies/networks/actor_export.h"
-#include "policies/polyak.h"
-#include "policies/torch_adam.h"
+#include "policies/optim/polyak.h"
+#include "policies/optim/torch_adam.h"
 
 namespace guidedrl {
 

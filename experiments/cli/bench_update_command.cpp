@@ -17,7 +17,7 @@
 
 #include "core/agent.h"
 #include "experiments/cli/command.h"
-#include "policies/networks/dense_kernels.h"
+#include "policies/fused/kernels/dense_kernels.h"
 
 namespace guidedrl {
 
