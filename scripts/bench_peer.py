@@ -28,10 +28,10 @@ usage:
   /usr/bin/python3 scripts/bench_peer.py --check
       fixed-seed losses of the first updates and the spec's sanity properties, JSON
   /usr/bin/python3 scripts/bench_peer.py --compare --guidedrl build/guidedrl [--rounds 3]
-      [--updates 40] [--agents lac,sac]
+      [--updates 40] [--agents lac,sac] [--cpp-backend auto|autograd|fused]
       interleaved fresh processes (C++, Python, C++, Python, ...), median per side, JSON with
       update_ratio and action_ratio = Python time / C++ time per agent (--agents: any of
-      lac,sac,td3); --tuned-malloc gives the Python processes the glibc malloc thresholds
+      lac,sac,td3; --cpp-backend picks the C++ update, auto by default); --tuned-malloc gives the Python processes the glibc malloc thresholds
       guidedrl's main sets with mallopt (without them most of the LAC update gap is
       mmap/munmap churn of the [512, 256] activations)
 """
@@ -756,7 +756,8 @@ def compare(args):
     try:
         for r in range(args.rounds):
             for name in agents:
-                cpp = run_json([binary, "bench", "update", "--agent", name] + common)
+                backend = ["--set", f"agent.backend={args.cpp_backend}"]
+                cpp = run_json([binary, "bench", "update", "--agent", name] + common + backend)
                 py = run_json([sys.executable, os.path.abspath(__file__), "--agent", name,
                                "--seed", str(args.seed + r)] + common, env=python_env)
                 for key in ("batch_size", "actor_widths", "critic_widths", "observation_dim"):
@@ -773,7 +774,8 @@ def compare(args):
         shutil.rmtree(workdir, ignore_errors=True)
 
     machine["loadavg_end"] = list(os.getloadavg())
-    report = {"machine": machine, "rounds": args.rounds, "updates": args.updates,
+    report = {"machine": machine, "cpp_backend": args.cpp_backend,
+              "rounds": args.rounds, "updates": args.updates,
               "warmup": args.warmup, "observation_dim": args.observation_dim,
               "python_malloc": TUNED_MALLOC if args.tuned_malloc else "glibc defaults"}
     for name in agents:
@@ -789,6 +791,7 @@ def compare(args):
         entry["update_ratio"] = entry["python_update_ms"] / entry["cpp_update_ms"]
         entry["action_ratio"] = entry["python_action_us"] / entry["cpp_action_us"]
         entry["python_action_deterministic_us"] = med(py, "action_deterministic_us")
+        entry["cpp_backend"] = cpp[0].get("backend")
         entry["cpp_gemm_kernel"] = cpp[0].get("gemm_kernel")
         entry["cpp_gemm_gflops"] = med(cpp, "gemm_gflops")
         entry["python_gemm_gflops"] = med(py, "gemm_gflops")
@@ -820,6 +823,8 @@ def main():
     parser.add_argument("--guidedrl", help="the guidedrl binary (with --compare)")
     parser.add_argument("--rounds", type=int, default=3, help="rounds of --compare")
     parser.add_argument("--agents", default="lac,sac", help="agents of --compare")
+    parser.add_argument("--cpp-backend", choices=["auto", "autograd", "fused"], default="auto",
+                        help="--compare: agent.backend of the C++ side (td3 has autograd only)")
     parser.add_argument("--tuned-malloc", action="store_true",
                         help="--compare: give the Python processes guidedrl's glibc malloc "
                              "thresholds (MALLOC_*_ environment variables)")

@@ -24,8 +24,8 @@ int toy_updates = 0;
 
 // A newcomer's agent, written only against core/agent.h, the registry and LibTorch, with its own
 // replay vector and its own Adam. It controls by u = -gain · (newest absolute acceleration), the
-// first observation entry, and learns to predict the cost of a transition from its observation:
-// the loss it reports ("fit_loss") must fall as it trains.
+// first observation entry, and learns a model of the plant: the next absolute acceleration from
+// the observation. The loss it reports ("fit_loss") must fall as it trains.
 class ToyAgent : public Agent {
  public:
   ToyAgent(double gain, const AgentSpec& spec)
@@ -42,20 +42,23 @@ class ToyAgent : public Agent {
   void act(const float* observation, bool, float* action) override {
     action[0] = static_cast<float>(-gain_ * observation[0]);
   }
+  // Inputs and target in units of 0.01 m/s², about 1 on this plant.
   void observe(const Transition& t) override {
-    observations_.insert(observations_.end(), t.observation, t.observation + spec_.observation_dim);
-    costs_.push_back(static_cast<float>(1e3 * t.cost));  // O(1) on this plant
+    for (int i = 0; i < spec_.observation_dim; ++i) observations_.push_back(100 * t.observation[i]);
+    targets_.push_back(100 * t.next_observation[0]);
   }
-  int64_t stored_transitions() const override { return static_cast<int64_t>(costs_.size()); }
+  int64_t stored_transitions() const override { return static_cast<int64_t>(targets_.size()); }
   std::vector<std::string> stat_names() const override { return {"fit_loss"}; }
+  // One Adam step on a random batch o  // One Adam step on a random batch of 32; reports the
+  // batch's loss before the step.
   UpdateStats update() override {
     ++toy_updates;
     const int64_t n = stored_transitions();
     const torch::Tensor rows = torch::randint(n, {32}, torch::kLong);
     const torch::Tensor s = torch::from_blob(observations_.data(), {n, spec_.observation_dim});
-    const torch::Tensor c = torch::from_blob(costs_.data(), {n});
+    const torch::Tensor y = torch::from_blob(targets_.data(), {n});
     const torch::Tensor loss =
-        (model_->forward(s.index_select(0, rows)).squeeze(-1) - c.index_select(0, rows))
+        (model_->forward(s.index_select(0, rows)).squeeze(-1) - y.index_select(0, rows))
             .square()
             .mean();
     optimizer_.zero_grad();
@@ -71,7 +74,7 @@ class ToyAgent : public Agent {
     archive.write("model", model);
     archive.write("optimizer", optimizer);
     archive.write("observations", torch::tensor(observations_));
-    archive.write("costs", torch::tensor(costs_));
+    archive.write("targets", torch::tensor(targets_));
     archive.save_to(directory + "/toy.pt");
   }
   void load(const std::string& directory) override {
@@ -81,12 +84,12 @@ class ToyAgent : public Agent {
     archive.read("optimizer", optimizer);
     model_->load(model);
     optimizer_.load(optimizer);
-    torch::Tensor observations, costs;
+    torch::Tensor observations, targets;
     archive.read("observations", observations);
-    archive.read("costs", costs);
+    archive.read("targets", targets);
     observations_.assign(observations.data_ptr<float>(),
                          observations.data_ptr<float>() + observations.numel());
-    costs_.assign(costs.data_ptr<float>(), costs.data_ptr<float>() + costs.numel());
+    targets_.assign(targets.data_ptr<float>(), targets.data_ptr<float>() + targets.numel());
   }
   void export_policy(const std::string& path) const override {
     torch::jit::Module module("Toy");
@@ -102,7 +105,7 @@ class ToyAgent : public Agent {
   AgentSpec spec_;
   torch::nn::Sequential model_;
   torch::optim::Adam optimizer_;
-  std::vector<float> observations_, costs_;
+  std::vector<float> observations_, targets_;
 };
 
 // A damper on the measured velocity: force = -α · c · x'.

@@ -59,7 +59,8 @@ TEST_CASE("LAC rejects unknown keys and bad values with the path and what is acc
   CHECK(error_of(R"({"type": "lac", "actor": {"widths": [64], "activaton": "relu"}})")
             .find("agent.actor.activaton: unknown key") != std::string::npos);
   CHECK(error_of(R"({"type": "lca"})") ==
-        "test.json: agent.type = \"lca\": did you mean \"lac\"? expected one of lac, sac");
+        "test.json: agent.type = \"lca\": did you mean \"lac\"? expected one of ddpg, lac, ppo, "
+        "sac, td3");
 }
 
 TEST_CASE("with d = 1 the Lyapunov target is the cost exactly") {

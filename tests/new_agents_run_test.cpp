@@ -1,5 +1,6 @@
 // TD3, DDPG and PPO through `guidedrl run` like LAC: their own stats in progress.csv, checkpoints,
-// --resume, the exported policy; and their bad inputs, refused before anything is written.
+// --resume, `eval`, the exported policy and `bench update`; and their bad inputs, refused before
+// anything is written.
 #include <torch/script.h>
 
 #include <catch2/catch.hpp>
@@ -60,6 +61,13 @@ TEST_CASE("td3, ddpg and ppo train, log their own stats, export, and resume exac
     torch::jit::Module policy = torch::jit::load(run + "/policy.ts.pt");
     const torch::Tensor action = policy.forward({torch::zeros({3, 16})}).toTensor();
     CHECK(action.sizes() == torch::IntArrayRef({3, 1}));
+    // `eval` of the best checkpoint on the test record reproduces the run's own test.
+    const CommandResult e =
+        run_guidedrl("eval " + run + " --record builtin:paper_like_test --out " + dir.file("eval"));
+    INFO(e.err);
+    REQUIRE(e.status == 0);
+    CHECK(read_json(dir.file("eval/metrics.json"))["rms_abs_acceleration"] ==
+          read_json(run + "/eval/test/metrics.json")["rms_abs_acceleration"]);
   }
 }
 
@@ -90,5 +98,25 @@ TEST_CASE("bad agent inputs of the new algorithms: one line, exit 2, nothing wri
     CHECK_THAT(r.err, Contains(c.key));
     CHECK(line_count(r.err) == 1);
     CHECK(!std::filesystem::exists(out));
+  }
+}
+
+TEST_CASE("bench update times td3, ddpg and ppo, one PPO update being one minibatch step") {
+  for (const std::string type : {"td3", "ddpg", "ppo"}) {
+    INFO(type);
+    const std::string sizes = type == "ppo" ? "--set agent.rollout_steps=64 --set agent.epochs=1 "
+                                              "--set agent.minibatch_size=16 "
+                                            : "--set agent.batch_size=16 ";
+    const CommandResult r =
+        run_guidedrl("bench update --agent " + type + " --updates 10 --warmup 2 " + sizes +
+                     "--set 'agent.actor.widths=[16]' "
+                     "--set 'agent.critic.widths=[16]'");
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    const Json report = Json::parse(r.out);
+    CHECK(report["backend"] == "autograd");
+    CHECK(report["gflop_per_update"].is_null());
+    CHECK(report["update_ms"].get<double>() > 0);
+    CHECK(report["agent_config"]["type"] == type);
   }
 }
