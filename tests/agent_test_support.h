@@ -180,6 +180,22 @@ inline void observe_random_transitions(Agent& agent, const AgentSpec& spec, int 
   }
 }
 
+// One-step episodes (each terminated) with reward -(a - 0.5)² whatever the state, for a
+// one-dimensional action: the best action is 0.5. `own` false marks every step as the
+// supervisor's.
+inline void observe_bandit(Agent& agent, const AgentSpec& spec, int count, uint64_t seed,
+                           bool own = true) {
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(seed);
+  float action = 0;
+  for (int i = 0; i < count; ++i) {
+    const torch::Tensor obs = torch::randn({spec.observation_dim}, gen);
+    agent.act(obs.data_ptr<float>(), false, &action);
+    const double reward = -(action - 0.5) * (action - 0.5);
+    agent.observe(
+        {obs.data_ptr<float>(), &action, reward, -reward, obs.data_ptr<float>(), true, false, own});
+  }
+}
+
 inline std::vector<torch::Tensor> snapshot(const torch::nn::Module& module) {
   std::vector<torch::Tensor> out;
   for (const auto& p : module.parameters()) out.push_back(p.detach().clone());

@@ -23,20 +23,6 @@ std::unique_ptr<PpoAgent> make_ppo(const std::string& extra = "") {
 
 torch::Tensor tensor(std::vector<float> values) { return torch::tensor(values, torch::kFloat); }
 
-// One-step episodes with reward -(a - 0.5)² whatever the state; `own` false marks every step
-// as the supervisor's.
-void observe_bandit(Agent& agent, int count, uint64_t seed, bool own = true) {
-  auto gen = at::make_generator<at::CPUGeneratorImpl>(seed);
-  float action = 0;
-  for (int i = 0; i < count; ++i) {
-    const torch::Tensor obs = torch::randn({kSpec.observation_dim}, gen);
-    agent.act(obs.data_ptr<float>(), false, &action);
-    const double reward = -(action - 0.5) * (action - 0.5);
-    agent.observe(
-        {obs.data_ptr<float>(), &action, reward, -reward, obs.data_ptr<float>(), true, false, own});
-  }
-}
-
 }  // namespace
 
 TEST_CASE("ppo: GAE is the discounted return minus V at lambda 1 and the TD error at 0") {
@@ -80,9 +66,9 @@ TEST_CASE("ppo: a transition that does not continue its predecessor starts a new
 TEST_CASE("ppo: it asks for epochs x minibatches updates once its rollout is full") {
   auto agent = make_ppo(R"({"rollout_steps": 10, "minibatch_size": 4, "epochs": 3})");
   const UpdateSchedule schedule{1000, 1};  // an on-policy learner ignores it
-  observe_bandit(*agent, 9, 1);
+  observe_bandit(*agent, kSpec, 9, 1);
   CHECK(agent->updates_due(schedule) == 0);
-  observe_bandit(*agent, 1, 2);
+  observe_bandit(*agent, kSpec, 1, 2);
   REQUIRE(agent->updates_due(schedule) == 3 * 3);
   for (int u = 0; u < 8; ++u) agent->update();
   CHECK(agent->updates_due(schedule) == 1);
@@ -94,7 +80,7 @@ TEST_CASE("ppo: it asks for epochs x minibatches updates once its rollout is ful
 TEST_CASE("ppo: the supervisor's steps train the critic but not the policy") {
   for (const bool own : {false, true}) {
     auto agent = make_ppo();
-    observe_bandit(*agent, 8, 3, own);
+    observe_bandit(*agent, kSpec, 8, 3, own);
     const auto actor = snapshot(*agent->actor());
     const auto critic = snapshot(*agent->critic());
     const torch::Tensor log_std = agent->log_std().detach().clone();
@@ -108,7 +94,7 @@ TEST_CASE("ppo: the supervisor's steps train the critic but not the policy") {
 
 TEST_CASE("ppo: a checkpoint in the middle of a cycle continues it identically") {
   auto agent = make_ppo();
-  observe_bandit(*agent, 8, 4);
+  observe_bandit(*agent, kSpec, 8, 4);
   agent->update();
   TempDir dir;
   agent->save(dir.file("agent"));
@@ -117,8 +103,8 @@ TEST_CASE("ppo: a checkpoint in the middle of a cycle continues it identically")
   const UpdateSchedule schedule;
   CHECK(copy->updates_due(schedule) == agent->updates_due(schedule));
   for (int u = 0; u < 3; ++u) CHECK(agent->update() == copy->update());
-  observe_bandit(*agent, 8, 5);
-  observe_bandit(*copy, 8, 5);
+  observe_bandit(*agent, kSpec, 8, 5);
+  observe_bandit(*copy, kSpec, 8, 5);
   CHECK(agent->update() == copy->update());
 }
 
@@ -132,7 +118,7 @@ TEST_CASE("ppo: learns the best action of a one-step task") {
       R"({"rollout_steps": 64, "minibatch_size": 16, "epochs": 10, "learning_rate": 3e-3})");
   const UpdateSchedule schedule;
   for (int cycle = 0; cycle < 40; ++cycle) {
-    observe_bandit(*agent, 64, 10 + cycle);
+    observe_bandit(*agent, kSpec, 64, 10 + cycle);
     for (int u = agent->updates_due(schedule); u > 0; --u) agent->update();
   }
   float action = 0;

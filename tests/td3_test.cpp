@@ -20,19 +20,6 @@ std::unique_ptr<Td3Agent> make_td3(const std::string& extra = "", const std::str
   return make_typed_agent<Td3Agent>(json, kSpec);
 }
 
-// One-step episodes with reward -(a - 0.5)² whatever the state: the best action is 0.5.
-void observe_bandit(Agent& agent, int count, uint64_t seed) {
-  auto gen = at::make_generator<at::CPUGeneratorImpl>(seed);
-  float action = 0;
-  for (int i = 0; i < count; ++i) {
-    const torch::Tensor obs = torch::randn({kSpec.observation_dim}, gen);
-    agent.act(obs.data_ptr<float>(), false, &action);
-    const double reward = -(action - 0.5) * (action - 0.5);
-    agent.observe({obs.data_ptr<float>(), &action, reward, -reward, obs.data_ptr<float>(), true,
-                   false, true});
-  }
-}
-
 }  // namespace
 
 TEST_CASE("td3: target policy smoothing adds the clipped noise to the target action") {
@@ -117,9 +104,9 @@ TEST_CASE("td3: a checkpoint continues training identically") {
 TEST_CASE("td3 and ddpg: learn the best action of a one-step task") {
   for (const std::string type : {"td3", "ddpg"}) {
     auto agent = make_td3(R"({"gamma": 0.0, "lr_actor": 3e-3, "lr_critic": 3e-3})", type);
-    observe_bandit(*agent, 256, 5);
+    observe_bandit(*agent, kSpec, 256, 5);
     for (int round = 0; round < 60; ++round) {
-      observe_bandit(*agent, 16, 100 + round);
+      observe_bandit(*agent, kSpec, 16, 100 + round);
       for (int u = 0; u < 16; ++u) agent->update();
     }
     float action = 0;

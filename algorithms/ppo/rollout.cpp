@@ -77,28 +77,16 @@ Rollout::Batch Rollout::front(int64_t n) const {
 }
 
 void Rollout::save(torch::serialize::OutputArchive& archive) const {
-  write_vector(archive, "observation", observation_);
-  write_vector(archive, "next_observation", next_observation_);
-  write_vector(archive, "u", u_);
-  write_vector(archive, "log_prob", log_prob_);
-  write_vector(archive, "reward", reward_);
-  write_vector(archive, "terminated", terminated_);
-  write_vector(archive, "starts_chain", starts_chain_);
-  write_vector(archive, "own_action", own_action_);
-  write_vector(archive, "last_next_observation", last_next_observation_);
+  for_each_column(*this, [&](const char* key, const std::vector<float>& column) {
+    write_vector(archive, key, column);
+  });
   archive.write("truncated_before", torch::tensor({truncated_before_ ? 1 : 0}));
 }
 
 void Rollout::load(torch::serialize::InputArchive& archive) {
-  read_vector(archive, "observation", observation_);
-  read_vector(archive, "next_observation", next_observation_);
-  read_vector(archive, "u", u_);
-  read_vector(archive, "log_prob", log_prob_);
-  read_vector(archive, "reward", reward_);
-  read_vector(archive, "terminated", terminated_);
-  read_vector(archive, "starts_chain", starts_chain_);
-  read_vector(archive, "own_action", own_action_);
-  read_vector(archive, "last_next_observation", last_next_observation_);
+  for_each_column(*this, [&](const char* key, std::vector<float>& column) {
+    read_vector(archive, key, column);
+  });
   torch::Tensor truncated;
   archive.read("truncated_before", truncated);
   truncated_before_ = truncated[0].item<int64_t>() != 0;

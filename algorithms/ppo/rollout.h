@@ -40,6 +40,20 @@ class Rollout {
   void load(torch::serialize::InputArchive& archive);
 
  private:
+  // Calls f(key, column) for every column the checkpoint holds (const or not, as `self`).
+  template <class Self, class F>
+  static void for_each_column(Self& self, F f) {
+    f("observation", self.observation_);
+    f("next_observation", self.next_observation_);
+    f("u", self.u_);
+    f("log_prob", self.log_prob_);
+    f("reward", self.reward_);
+    f("terminated", self.terminated_);
+    f("starts_chain", self.starts_chain_);
+    f("own_action", self.own_action_);
+    f("last_next_observation", self.last_next_observation_);
+  }
+
   int observation_dim_, action_dim_;
   std::vector<float> observation_, next_observation_, u_, log_prob_, reward_;
   std::vector<float> terminated_, starts_chain_, own_action_;
