@@ -314,7 +314,7 @@ void Trainer::train_episode(int episode) {
   }
 
   ResponseAccumulator response(env.signal_names());
-  std::map<std::string, StatMean> stat_sums;
+  std::map<std::string, StatMean> stat_means;
   const UpdateSchedule schedule{train_.learning_starts, train_.updates_per_step};
   long updates = 0;
   double total_cost = 0;
@@ -367,7 +367,7 @@ void Trainer::train_episode(int episode) {
                 fmt::format("episode {}, step {} (env step {}): update gave {} = {}", episode,
                             k + 1, state_->env_steps, name, value));
           }
-          stat_sums[name].add(value);
+          stat_means[name].add(value);
         }
       }
     }
@@ -419,8 +419,8 @@ void Trainer::train_episode(int episode) {
                                   m.peak_abs_acceleration > uncontrolled_peak ? "1" : "0",
                                   env.episode_label()};
   for (const auto& name : agent_->stat_names()) {
-    const auto it = stat_sums.find(name);
-    row.push_back(it == stat_sums.end() ? "" : cell(it->second.mean()));
+    const auto it = stat_means.find(name);
+    row.push_back(it == stat_means.end() ? "" : cell(it->second.mean()));
   }
   row.push_back(std::to_string(updates));
   row.push_back(eval_cost ? cell(*eval_cost) : "");
