@@ -5,9 +5,9 @@
 
 #include "algorithms/common/off_policy_agent.h"
 #include "algorithms/common/off_policy_options.h"
-#include "policies/optim/dual_variable.h"
 #include "policies/networks/single_observation_actor.h"
 #include "policies/networks/squashed_gaussian_actor.h"
+#include "policies/optim/dual_variable.h"
 
 namespace guidedrl {
 
