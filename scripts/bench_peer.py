@@ -443,9 +443,8 @@ class Td3Agent(OffPolicyAgent):
         self.critic_opt.zero_grad()
         critic_loss.backward()
         self.critic_opt.step()
-        stats = {"critic_loss": critic_loss.item()}
-        with torch.no_grad():
-            stats["q"] = self.critic(s, a)[0].mean().item()  # both critics run, as in the C++
+        # q: mean Q1(s, a) of the loss's own forward pass, before the step, as in the C++.
+        stats = {"critic_loss": critic_loss.item(), "q": q1.mean().item()}
 
         # 3. Every policy_delay-th update: -mean Q1(s, μ(s)) on the actor, then Polyak on both
         #    targets. Q1 is not frozen: its gradients are cleared by the next critic step.

@@ -104,10 +104,10 @@ torch::Tensor Td3Agent::critic_target(const ReplayBatch& b, const torch::Tensor&
   return options_.cost_scale * b.reward + options_.gamma * (1.0 - b.done) * next_q;
 }
 
-torch::Tensor Td3Agent::critic_loss(const ReplayBatch& b, const torch::Tensor& target) {
+Td3Agent::CriticLoss Td3Agent::critic_loss(const ReplayBatch& b, const torch::Tensor& target) {
   const auto [q1, q2] = critic_->forward(b.observation, b.action);
   const torch::Tensor loss = (q1 - target).square().mean();
-  return td3_.twin_critics ? loss + (q2 - target).square().mean() : loss;
+  return {td3_.twin_critics ? loss + (q2 - target).square().mean() : loss, q1};
 }
 
 torch::Tensor Td3Agent::actor_loss(const ReplayBatch& b) {
@@ -129,13 +129,10 @@ UpdateStats Td3Agent::update() {
   // 1. Target y = r̃ + γ (1 - d) min_j Q̄_j(s', ā').
   const torch::Tensor y = critic_target(b, noise);
   // 2. Critic loss Σ_j mean((Q_j(s, a) - y)²); one optimiser for both.
-  const torch::Tensor critic = critic_loss(b, y);
-  minimise_step(critic_optimizer_, critic);
-  UpdateStats stats = {{"critic_loss", critic.item<double>()}};
-  {
-    torch::NoGradGuard no_grad;
-    stats["q"] = critic_->forward(b.observation, b.action).first.mean().item<double>();
-  }
+  const CriticLoss critic = critic_loss(b, y);
+  minimise_step(critic_optimizer_, critic.loss);
+  UpdateStats stats = {{"critic_loss", critic.loss.item<double>()},
+                       {"q", critic.q1.mean().item<double>()}};
 
   // 3. Every policy_delay-th update: the actor on -mean Q1(s, μ(s)), then Polyak on both targets.
   ++updates_.value;

@@ -40,8 +40,8 @@ class Td3Agent : public OffPolicyAgent {
   // a = clip(tanh(μ(s)) + σ ε, -1, 1) · action_scale with ε ~ N(0, I); without noise when
   // deterministic.
   void act(const float* observation, bool deterministic, float* action) override;
-  // Stats: critic_loss and q (mean Q1 on the replayed actions) at every update; actor_loss at
-  // the delayed actor updates only.
+  // Stats: critic_loss and q (mean Q1 on the replayed actions, before the critic step) at every
+  // update; actor_loss at the delayed actor updates only.
   UpdateStats update() override;
   std::vector<std::string> stat_names() const override {
     return {"critic_loss", "actor_loss", "q"};
@@ -51,8 +51,11 @@ class Td3Agent : public OffPolicyAgent {
   // The pieces of update() on a given batch and N(0, 1) smoothing noise [B, A]:
   // y = r̃ + γ (1 - d) min_j Q̄_j(s', ā') with ā' = clip(μ̄(s') + clip(σ̃ ε, ±c), ±1), no graph;
   torch::Tensor critic_target(const ReplayBatch& batch, const torch::Tensor& noise);
-  // Σ_j mean((Q_j(s, a) - y)²) over the critics trained;
-  torch::Tensor critic_loss(const ReplayBatch& batch, const torch::Tensor& target);
+  // Σ_j mean((Q_j(s, a) - y)²) over the critics trained, with Q1(s, a) [B];
+  struct CriticLoss {
+    torch::Tensor loss, q1;
+  };
+  CriticLoss critic_loss(const ReplayBatch& batch, const torch::Tensor& target);
   // -mean Q1(s, μ(s)).
   torch::Tensor actor_loss(const ReplayBatch& batch);
 
