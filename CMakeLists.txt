@@ -37,7 +37,26 @@ function(guidedrl_library name folder)
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 endfunction()
 
+set(GUIDEDRL_GENERATED ${CMAKE_BINARY_DIR}/generated)
+
 guidedrl_library(guidedrl_core core)
+# The built-in structures are compiled in (core/builtin_structures.h), so that a run reads no data
+# file of the installation; editing one of them reconfigures the build.
+file(GLOB structure_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/structures/*.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${structure_files})
+set(structure_entries "")
+foreach(structure_file ${structure_files})
+  get_filename_component(structure_name ${structure_file} NAME_WE)
+  file(READ ${structure_file} structure_text)
+  string(APPEND structure_entries
+         "      {\"${structure_name}\", R\"guidedrl(${structure_text})guidedrl\"},\n")
+endforeach()
+file(CONFIGURE OUTPUT ${GUIDEDRL_GENERATED}/builtin_structure_files.cpp CONTENT
+     "#include \"core/builtin_structures.h\"\n\nnamespace guidedrl {\n\n\
+const std::map<std::string, const char*>& builtin_structure_files() {\n\
+  static const std::map<std::string, const char*> files = {\n@structure_entries@  };\n\
+  return files;\n}\n\n}  // namespace guidedrl\n" @ONLY)
+target_sources(guidedrl_core PRIVATE ${GUIDEDRL_GENERATED}/builtin_structure_files.cpp)
 target_link_libraries(guidedrl_core PUBLIC ${TORCH_LIBRARIES} Eigen3::Eigen nlohmann_json::nlohmann_json
                                            spdlog::spdlog fmt::fmt Threads::Threads)
 
@@ -80,7 +99,6 @@ target_link_libraries(guidedrl_experiments PUBLIC guidedrl_envs guidedrl_policie
 target_compile_definitions(guidedrl_experiments PRIVATE GUIDEDRL_VERSION="${PROJECT_VERSION}")
 # The revision that run directories record is read at every build, not once at configure time:
 # a binary rebuilt after a commit must not report the commit it was configured at.
-set(GUIDEDRL_GENERATED ${CMAKE_BINARY_DIR}/generated)
 add_custom_target(guidedrl_git_revision
                   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
                           -DOUTPUT=${GUIDEDRL_GENERATED}/guidedrl_git_revision.h

@@ -312,6 +312,21 @@ ConfigReader ConfigReader::child(const std::string& key, bool create) {
   return ConfigReader(&*it, key_path(key), origin_);
 }
 
+std::vector<ConfigReader> ConfigReader::children(const std::string& key, size_t min_size) {
+  read_.insert(key);
+  Json* list = const_cast<Json*>(find(key));
+  const std::string expected = fmt::format("a list of at least {} JSON objects", min_size);
+  if (list == nullptr) fail(key, "missing; expected " + expected);
+  if (!list->is_array() || list->size() < min_size) fail(key, "expected " + expected);
+  std::vector<ConfigReader> out;
+  for (size_t i = 0; i < list->size(); ++i) {
+    if (!(*list)[i].is_object())
+      fail(key, fmt::format("item {} is not an object; expected {}", i, expected));
+    out.emplace_back(&(*list)[i], fmt::format("{}.{}", key_path(key), i), origin_);
+  }
+  return out;
+}
+
 Json& ConfigReader::raw(const std::string& key) {
   read_.insert(key);
   return (*object_)[key];

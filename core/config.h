@@ -96,6 +96,9 @@ class ConfigReader {
 
   // A nested object (created empty when absent and `create` is set).
   ConfigReader child(const std::string& key, bool create = true);
+  // The objects of a list (e.g. a shear chain's storeys), each a reader at "key.i"; `min_size`
+  // is the shortest list accepted.
+  std::vector<ConfigReader> children(const std::string& key, size_t min_size = 1);
   // Names `key` by `path` in messages: a block copied in from elsewhere in the config (an eval
   // record's ground motion into the env block) is reported where it was set.
   void locate(const std::string& key, std::string path) { located_[key] = std::move(path); }

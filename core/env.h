@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -63,6 +64,11 @@ class Env {
   virtual Json episode_info() const { return Json::object(); }
   // The prior that guides this env's actions, or nullptr.
   virtual const Prior* prior() const { return nullptr; }
+  // The measured state the prior and the safety shield act on, [q; q'] (floor displacements and
+  // velocities relative to the ground), after the last reset() or step().
+  virtual const std::vector<double>& state() const = 0;
+  // What a prior for this env is designed with (PriorContext: sizes, period, force placement).
+  virtual PriorContext prior_context() const = 0;
   // The linearised plant, when the env has one.
   virtual std::optional<LinearModel> linearization() const { return std::nullopt; }
 };
@@ -80,10 +86,19 @@ int signal_index(const std::vector<std::string>& names, const std::string& name,
 // structure and the work of a control step grows with its length.
 double read_control_period(ConfigReader& block, std::optional<double> fallback);
 
-using EnvRegistry = Registry<Env, std::shared_ptr<const Prior>>;
+// Builds an env's prior once the env has read its own block: the env knows its forces and
+// state, which the prior's design needs (PriorContext).
+using PriorFactory = std::function<std::shared_ptr<const Prior>(const PriorContext&)>;
 
+using EnvRegistry = Registry<Env, const PriorFactory&>;
+
+inline std::unique_ptr<Env> make_env(ConfigReader& block, const PriorFactory& prior) {
+  return EnvRegistry::instance().build(block, prior);
+}
+
+// An env guided by a prior built beforehand (whatever the env's PriorContext).
 inline std::unique_ptr<Env> make_env(ConfigReader& block, std::shared_ptr<const Prior> prior) {
-  return EnvRegistry::instance().build(block, std::move(prior));
+  return make_env(block, [&prior](const PriorContext&) { return prior; });
 }
 
 }  // namespace guidedrl

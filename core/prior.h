@@ -11,9 +11,12 @@ namespace guidedrl {
 // What a prior may know about the plant it will control: the sizes of the measured state and of
 // the force, and the control period (for a digital design).
 struct PriorContext {
-  int state_dim = 2;  // measured state, e.g. [x, x']
+  int state_dim = 2;  // measured state: [q; q'] for a plant of state_dim / 2 degrees of freedom
   int force_dim = 1;
   double control_period = 0.02;
+  // Column j: force j's share on each degree of freedom (state_dim / 2 x force_dim, row-major),
+  // which a design on a model of the plant needs to place the forces.
+  std::vector<double> force_influence = {1.0};
 };
 
 // A fixed controller fψ that guides learning: force = α · fψ(state). The weight α is part of the

@@ -85,6 +85,7 @@ const std::vector<float>& DuffingEnv::reset(std::optional<uint64_t> seed) {
   track_ =
       GroundAccelerationTrack(ground_motion_->draw(episode_seed), ground_motion_->interpolation());
   state_ = {0.0, 0.0};
+  measured_state_.assign(2, 0.0);
   step_index_ = 0;
   dopri_.reset();
 
@@ -133,6 +134,7 @@ const Step& DuffingEnv::step(const float* action) {
   ++step_index_;
 
   const double x = state_[0], v = state_[1];
+  measured_state_[0] = x, measured_state_[1] = v;
   const double abs_acc = options_.plant.absolute_acceleration(x, v, control.total);
   const double ground = track_.at(t1);
   const double prior_next = controller_.prior_force(state_.data());
@@ -170,6 +172,15 @@ const Step& DuffingEnv::step(const float* action) {
   return step_;
 }
 
+PriorContext DuffingEnv::context(const DuffingEnvOptions& options) {
+  PriorContext context;
+  context.state_dim = 2;
+  context.force_dim = 1;
+  context.control_period = options.dt;
+  context.force_influence = {1.0};
+  return context;
+}
+
 std::string DuffingEnv::episode_label() const { return track_.record().name; }
 
 std::optional<LinearModel> DuffingEnv::linearization() const {
@@ -184,27 +195,17 @@ std::optional<LinearModel> DuffingEnv::linearization() const {
 }
 
 Json DuffingEnv::episode_info() const {
-  const GroundMotionRecord& record = track_.record();
-  const double episode_duration = options_.steps * options_.dt;
-  Json info = {{"record", record.name},
-               {"record_dt", record.dt},
-               {"record_duration", record.duration()},
-               {"record_pga", record.pga()},
-               {"record_seed", record.seed}};
-  // A record shorter than the episode is followed by free vibration (zero ground motion).
-  if (record.duration() < episode_duration - 1e-9) {
-    info["free_vibration_from_time"] = record.duration();
-  }
-  return info;
+  return record_episode_info(track_.record(), options_.steps * options_.dt);
 }
 
 namespace {
 
-std::unique_ptr<Env> create(ConfigReader& block, std::shared_ptr<const Prior> prior) {
+std::unique_ptr<Env> create(ConfigReader& block, const PriorFactory& prior) {
   const DuffingEnvOptions options = DuffingEnvOptions::from_config(block);
   ConfigReader motion = block.child("ground_motion", false);
   auto source = make_ground_motion(motion, options.dt);
-  return std::make_unique<DuffingEnv>(options, std::move(source), std::move(prior));
+  return std::make_unique<DuffingEnv>(options, std::move(source),
+                                      prior(DuffingEnv::context(options)));
 }
 
 }  // namespace

@@ -47,6 +47,10 @@ class DuffingEnv : public Env {
   // Linear part about rest (the cubic term vanishes there), in the prior's state [x, x'].
   std::optional<LinearModel> linearization() const override;
   const Prior* prior() const override { return controller_.prior(); }
+  const std::vector<double>& state() const override { return measured_state_; }
+  PriorContext prior_context() const override { return context(options_); }
+  // [x, x'], one force, the control period.
+  static PriorContext context(const DuffingEnvOptions& options);
 
  private:
   // False when the Dormand-Prince integrator stalled short of t1.
@@ -61,6 +65,7 @@ class DuffingEnv : public Env {
   ObservationHistory history_;
 
   OdeState<2> state_{};
+  std::vector<double> measured_state_ = std::vector<double>(2, 0.0);  // state_ for state()
   double prior_now_ = 0.0;  // α·fψ at the current state (observed, then applied next step)
   int step_index_ = 0;
   uint64_t next_seed_ = 0;

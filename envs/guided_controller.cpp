@@ -15,6 +15,11 @@ double GuidedController::prior_force(const double* state) const {
   return force;
 }
 
+void GuidedController::prior_forces(const double* state, double* forces, int count) const {
+  std::fill(forces, forces + count, 0.0);
+  if (prior_) prior_->act(state, forces);
+}
+
 ControlSplit GuidedController::compose(double rl, double prior) const {
   ControlSplit split;
   split.rl = rl;

@@ -25,6 +25,9 @@ class GuidedController {
   // it to the RL part (split so that an env evaluates the prior once per step).
   double prior_force(const double* state) const;
   ControlSplit compose(double rl, double prior) const;
+  // Plants with `count` forces: forces[j] = α·fψ(state)_j (zeros without a prior). Such a plant
+  // limits each force itself (its actuators differ); force_limit is then unused.
+  void prior_forces(const double* state, double* forces, int count) const;
   const Prior* prior() const { return prior_.get(); }
   bool guided() const { return prior_ && !prior_->is_zero(); }
 

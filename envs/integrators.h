@@ -1,5 +1,6 @@
 #pragma once
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -30,6 +31,33 @@ void rk4_integrate(const Rhs& f, double t0, double t1, int substeps, OdeState<N>
   for (int s = 0; s < substeps; ++s) rk4_step<N>(f, t0 + s * h, h, y);
 }
 
+// RK4 for a state of run-time size; the stage buffers are kept between calls, so that a step
+// allocates nothing.
+class VectorRk4 {
+ public:
+  // `substeps` equal steps of y' = f(t, y) over [t0, t1]; f(t, y, dy) writes dy.
+  template <class Rhs>
+  void integrate(const Rhs& f, double t0, double t1, int substeps, Eigen::VectorXd& y) {
+    k1_.resize(y.size()), k2_.resize(y.size()), k3_.resize(y.size()), k4_.resize(y.size());
+    tmp_.resize(y.size());
+    const double h = (t1 - t0) / substeps;
+    for (int s = 0; s < substeps; ++s) {
+      const double t = t0 + s * h;
+      f(t, y, k1_);
+      tmp_ = y + 0.5 * h * k1_;
+      f(t + 0.5 * h, tmp_, k2_);
+      tmp_ = y + 0.5 * h * k2_;
+      f(t + 0.5 * h, tmp_, k3_);
+      tmp_ = y + h * k3_;
+      f(t + h, tmp_, k4_);
+      y += h / 6.0 * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+    }
+  }
+
+ private:
+  Eigen::VectorXd k1_, k2_, k3_, k4_, tmp_;
+};
+
 struct DormandPrinceOptions {
   double rtol = 1e-8;
   double atol = 1e-10;
@@ -38,16 +66,17 @@ struct DormandPrinceOptions {
 
 // Adaptive Dormand-Prince 5(4) with the usual error-per-step control (the method of MATLAB's
 // ode45 and SciPy's RK45). Keeps its step size between calls, so consecutive control intervals
-// start from the last accepted step. Returns false when max_steps was exhausted.
-template <size_t N>
-class DormandPrince {
+// start from the last accepted step. Returns false when max_steps was exhausted. State is a
+// std::array (OdeState) or an Eigen vector of run-time size.
+template <class State>
+class DormandPrinceSolver {
  public:
-  explicit DormandPrince(DormandPrinceOptions options = {}) : options_(options) {}
+  explicit DormandPrinceSolver(DormandPrinceOptions options = {}) : options_(options) {}
 
   void reset() { h_ = 0.0; }
 
   template <class Rhs>
-  bool integrate(const Rhs& f, double t0, double t1, OdeState<N>& y) {
+  bool integrate(const Rhs& f, double t0, double t1, State& y) {
     static constexpr double c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9;
     static constexpr double a21 = 1.0 / 5;
     static constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
@@ -65,7 +94,8 @@ class DormandPrince {
     const double span = t1 - t0;
     if (h_ <= 0.0) h_ = std::min(span, initial_step(f, t0, y));
     double t = t0;
-    OdeState<N> k1, k2, k3, k4, k5, k6, k7, tmp, y_new;
+    const size_t N = static_cast<size_t>(y.size());
+    State k1 = y, k2 = y, k3 = y, k4 = y, k5 = y, k6 = y, k7 = y, tmp = y, y_new = y;
     f(t, y, k1);
     for (int step = 0; step < options_.max_steps; ++step) {
       if (t >= t1) return true;
@@ -116,8 +146,9 @@ class DormandPrince {
  private:
   // Hairer-Norsett-Wanner's starting step estimate.
   template <class Rhs>
-  double initial_step(const Rhs& f, double t0, const OdeState<N>& y) const {
-    OdeState<N> f0, f1, y1;
+  double initial_step(const Rhs& f, double t0, const State& y) const {
+    const size_t N = static_cast<size_t>(y.size());
+    State f0 = y, f1 = y, y1 = y;
     f(t0, y, f0);
     double d0 = 0, d1 = 0;
     for (size_t i = 0; i < N; ++i) {
@@ -143,5 +174,8 @@ class DormandPrince {
   DormandPrinceOptions options_;
   double h_ = 0.0;
 };
+
+template <size_t N>
+using DormandPrince = DormandPrinceSolver<OdeState<N>>;
 
 }  // namespace guidedrl

@@ -7,14 +7,12 @@
 namespace guidedrl {
 
 ControlledEnv build_controlled_env(ConfigReader env_block, ConfigReader prior_block) {
-  PriorContext context;
-  if (env_block.has("dt")) {
-    context.control_period = read_control_period(env_block, std::nullopt);
-  }
   if (!prior_block.has("type")) prior_block.string("type", "zero");
   ControlledEnv built;
-  built.prior = make_prior(prior_block, context);
-  built.env = make_env(env_block, built.prior);
+  built.env = make_env(env_block, [&](const PriorContext& context) {
+    built.prior = make_prior(prior_block, context);
+    return built.prior;
+  });
   const std::vector<std::string>& names = built.env->signal_names();
   for (const std::string& name : required_signals()) {
     if (std::find(names.begin(), names.end(), name) != names.end()) continue;

@@ -13,9 +13,9 @@ struct ControlledEnv {
   std::unique_ptr<Env> env;
 };
 
-// Builds the prior of `prior_block`, then the env of `env_block` guided by it. Both blocks are
-// read in place, so their defaults are echoed into the document. The prior is designed for the
-// env's control period (`env.dt`).
+// Builds the env of `env_block`, guided by the prior of `prior_block`, which is designed for the
+// env's PriorContext (its state, forces and control period). Both blocks are read in place, so
+// their defaults are echoed into the document.
 ControlledEnv build_controlled_env(ConfigReader env_block, ConfigReader prior_block);
 
 // Where the blocks of a copied env and prior were set in the config, for messages: an eval

@@ -29,9 +29,9 @@ ActionFunction zero_action() {
 
 EpisodeResult run_episode(Env& env, uint64_t seed, const ActionFunction& act,
                           Timeseries* timeseries) {
-  ResponseAccumulator response(env.signal_names());
   std::vector<float> action(env.action_dim(), 0.0f);
   std::vector<float> observation = env.reset(seed);
+  ResponseAccumulator response(env.signal_names(), env.episode_info());
   if (timeseries) {
     timeseries->names = env.signal_names();
     timeseries->rows.clear();

@@ -73,6 +73,11 @@ Json RecordEvaluator::evaluate(Agent& agent, uint64_t seed, const std::string& d
   baseline("uncontrolled", uncontrolled_env_);
   if (prior_env_) baseline("prior", *prior_env_);
   if (lqr_env_) baseline("lqr", *lqr_env_);
+  const Json uncontrolled = metrics["uncontrolled"];
+  normalize_criteria(metrics, uncontrolled);
+  for (const char* name : {"uncontrolled", "prior", "lqr"}) {
+    if (metrics.contains(name)) normalize_criteria(metrics[name], uncontrolled);
+  }
   write_json_atomic(directory + "/metrics.json", metrics);
   return metrics;
 }

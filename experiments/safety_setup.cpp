@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "policies/control/lqr_prior.h"
+
 namespace guidedrl {
 
 namespace {
@@ -30,26 +32,21 @@ std::unique_ptr<Prior> build_fallback(ConfigReader& supervisor, const Json& run_
   return make_prior(block, context);
 }
 
-// The supervisor's prediction model: `safety.supervisor.model` ({mass, damping, stiffness}), by
-// default the fallback prior's assumed model.
-LinearOscillator read_prediction_model(ConfigReader& supervisor) {
+// The supervisor's prediction model: `safety.supervisor.model` (an oscillator or a structure, as
+// an LQR's assumed_model), by default the fallback prior's assumed model.
+StructureModel read_prediction_model(ConfigReader& supervisor, const PriorContext& context) {
   if (!supervisor.has("model")) {
     const Json& fallback = supervisor.raw("fallback");
     if (!fallback.contains("assumed_model")) {
       supervisor.fail("model",
                       "missing, and the fallback prior has no assumed_model to predict with; "
-                      "give {\"mass\": ..., \"damping\": ..., \"stiffness\": ...} or set "
+                      "give a model as an LQR's assumed_model or set "
                       "safety.supervisor.predict = false");
     }
     supervisor.raw("model") = fallback["assumed_model"];
   }
   ConfigReader block = supervisor.child("model", false);
-  LinearOscillator m;
-  m.mass = block.number("mass", std::nullopt, Range::positive());
-  m.damping = block.number("damping");
-  m.stiffness = block.number("stiffness");
-  block.done();
-  return m;
+  return read_plant_model(block, context);
 }
 
 }  // namespace
@@ -61,17 +58,20 @@ std::unique_ptr<SafetyShield> build_safety_shield(ConfigDocument& doc, const Env
   SafetyOptions options = SafetyOptions::from_config(safety);
 
   SafetyShield::Plant plant;
-  plant.control_period = doc.root["env"].value("dt", plant.control_period);
+  plant.control_period = env.prior_context().control_period;
   plant.signal_names = env.signal_names();
   plant.action_dim = env.action_dim();
   if (env.prior() && !env.prior()->is_zero()) plant.guiding_prior = env.prior();
   if (options.supervisor) {
-    PriorContext context;
-    context.force_dim = env.action_dim();
-    context.control_period = plant.control_period;
+    const PriorContext context = env.prior_context();
     ConfigReader supervisor = safety.child("supervisor");
     plant.fallback = build_fallback(supervisor, doc.root["prior"], context);
-    if (options.supervisor->predict) plant.prediction_model = read_prediction_model(supervisor);
+    if (options.supervisor->predict) {
+      plant.prediction_model = read_prediction_model(supervisor, context);
+      using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+      plant.influence = Eigen::Map<const RowMajor>(context.force_influence.data(),
+                                                   context.state_dim / 2, context.force_dim);
+    }
   }
   const Json& agent = doc.root["agent"];
   const bool ramp =

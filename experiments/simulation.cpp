@@ -41,6 +41,8 @@ SimulationOutcome simulate_config(ConfigDocument doc, const std::string& out,
   Json& metrics = outcome.metrics;
   metrics = result.response.to_json();
   metrics["uncontrolled"] = baseline.response.to_json();
+  normalize_criteria(metrics, metrics["uncontrolled"]);
+  normalize_criteria(metrics["uncontrolled"], metrics["uncontrolled"]);
   metrics["total_cost"] = result.total_cost;
   metrics["status"] = result.terminated ? "diverged" : "ok";
   if (result.terminated) metrics["termination_reason"] = result.termination_reason;

@@ -306,14 +306,12 @@ void Trainer::train_episode(int episode) {
 
   held_.clear();
   if (shield_) {
-    const bool displacement = shield_->options().response == SafetyOptions::Response::kDisplacement;
-    shield_->begin_episode(episode,
-                           displacement ? uncontrolled.response.peak_displacement
-                                        : uncontrolled.response.peak_abs_acceleration,
-                           env.reset_signals());
+    const Json peaks = uncontrolled.response.to_json();
+    shield_->begin_episode(episode, peaks.at(shield_->options().peak_metric()).get<double>(),
+                           env.reset_signals(), env.state());
   }
 
-  ResponseAccumulator response(env.signal_names());
+  ResponseAccumulator response(env.signal_names(), env.episode_info());
   std::map<std::string, StatMean> stat_means;
   const UpdateSchedule schedule{train_.learning_starts, train_.updates_per_step};
   long updates = 0;
@@ -343,7 +341,7 @@ void Trainer::train_episode(int episode) {
                       "non-finite cost or observation (cost = {})",
                       episode, k + 1, state_->env_steps, cost));
     }
-    if (shield_) shield_->observe(step.info.signals);
+    if (shield_) shield_->observe(step.info.signals, env.state());
     response.add(step.info.signals);
     if (keep_series) series.rows.push_back(step.info.signals);
     total_cost += step.info.cost;
@@ -538,9 +536,10 @@ Json Trainer::test_and_summarise(RunStatus status, const std::string& reason) {
       for (const char* baseline : {"uncontrolled", "lqr", "prior"}) {
         if (!metrics.contains(baseline)) continue;
         Json ratios;
-        for (const auto& key : ResponseMetrics::names()) {
-          const double base = metrics[baseline][key].get<double>();
-          if (key != "steps" && base != 0.0) ratios[key] = metrics[key].get<double>() / base;
+        for (const auto& [key, value] : metrics[baseline].items()) {
+          if (key == "steps" || !value.is_number() || !metrics[key].is_number()) continue;
+          const double base = value.get<double>();
+          if (base != 0.0) ratios[key] = metrics[key].get<double>() / base;
         }
         metrics[std::string("ratio_to_") + baseline] = ratios;
       }

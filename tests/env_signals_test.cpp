@@ -29,6 +29,8 @@ class NoRlForceEnv : public Env {
   int max_episode_steps() const override { return 1; }
   const std::vector<std::string>& signal_names() const override { return names_; }
   const std::vector<double>& reset_signals() const override { return signals_; }
+  const std::vector<double>& state() const override { return signals_; }
+  PriorContext prior_context() const override { return {}; }
 
  private:
   std::vector<std::string> names_;
@@ -37,7 +39,7 @@ class NoRlForceEnv : public Env {
   Step step_;
 };
 
-std::unique_ptr<Env> create_env(ConfigReader& block, std::shared_ptr<const Prior>) {
+std::unique_ptr<Env> create_env(ConfigReader& block, const PriorFactory&) {
   block.done();
   return std::make_unique<NoRlForceEnv>();
 }

@@ -19,6 +19,19 @@ double GroundMotionRecord::pga() const {
   return peak;
 }
 
+Json record_episode_info(const GroundMotionRecord& record, double episode_duration) {
+  Json info = {{"record", record.name},
+               {"record_dt", record.dt},
+               {"record_duration", record.duration()},
+               {"record_pga", record.pga()},
+               {"record_seed", record.seed}};
+  // A record shorter than the episode is followed by free vibration (zero ground motion).
+  if (record.duration() < episode_duration - 1e-9) {
+    info["free_vibration_from_time"] = record.duration();
+  }
+  return info;
+}
+
 double GroundMotionRecord::rms() const {
   if (accel.empty()) return 0.0;
   double sum = 0.0;

@@ -30,6 +30,10 @@ struct GroundMotionRecord {
   double rms() const;
 };
 
+// What an env reports about an episode's record (Env::episode_info): name, sample period,
+// duration, PGA, seed, and where free vibration begins when the record ends before the episode.
+Json record_episode_info(const GroundMotionRecord& record, double episode_duration);
+
 // How the ground acceleration is read between samples inside a control step.
 enum class Interpolation {
   kHold,    // zero-order hold of the sample at the start of the interval (the paper's convention)

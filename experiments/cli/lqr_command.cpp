@@ -1,9 +1,9 @@
 // guidedrl lqr CONFIG: the LQR prior's design on its assumed model, and what the same force
-// u = -α K [x, x'] does to the true plant of the config's env (linearised at rest), as JSON.
+// u = -α K [q; q'] does to the true plant of the config's env (linearised at rest), as JSON.
 #include <cstdio>
 
-#include "envs/duffing_env.h"
 #include "experiments/cli/command.h"
+#include "experiments/env_setup.h"
 #include "experiments/run_metadata.h"
 #include "policies/control/lqr_prior.h"
 
@@ -11,36 +11,43 @@ namespace guidedrl {
 
 namespace {
 
+using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
 int lqr(const std::string& config_file, const CommonOptions& common) {
   ConfigDocument doc = load_with_overrides(config_file, common);
   ConfigReader top = doc.top();
   accept_run_sections(top);
   top.done();
 
-  ConfigReader env = doc.reader("env");
-  env.accept("type");
-  env.accept("ground_motion");
-  const DuffingEnvOptions env_options = DuffingEnvOptions::from_config(env);
-  env.done();
-
-  PriorContext context;
-  context.control_period = env_options.dt;
+  // The design and the plant's linear part do not depend on the record: a built-in one stands in,
+  // so that the command needs no record file.
+  Json env_json = doc.root["env"];
+  env_json["ground_motion"] = {{"type", "record"}, {"path", "builtin:paper_like_test"}};
+  ConfigReader env_block(&env_json, "env", doc.origin);
   ConfigReader prior = doc.reader("prior");
   prior.string("type", "lqr", {"lqr"});
-  const LqrPriorOptions options = LqrPriorOptions::from_config(prior, context);
-  prior.done();
-  const LqrDesign design = design_lqr(options, prior);
-
-  // The cubic term k3 x^3 has no linear part at rest.
-  const DuffingParameters& p = env_options.plant;
-  const LinearOscillator plant{p.mass, p.damping, p.stiffness};
-  const Eigen::VectorXcd closed_loop = closed_loop_eigenvalues(
-      plant, options.alpha * design.gain, options.design, options.control_period);
-  Json out = describe_lqr_design(options, design);
-  out["plant_closed_loop_eigenvalues"] = eigenvalues_json(closed_loop);
-  out["plant_closed_loop_stable"] = is_stable(closed_loop, options.design);
-  out["open_loop_eigenvalues"] = eigenvalues_json(closed_loop_eigenvalues(
-      plant, Eigen::RowVector2d::Zero(), options.design, options.control_period));
+  std::optional<LqrPriorOptions> options;
+  std::optional<LqrDesign> design;
+  const std::unique_ptr<Env> env = make_env(env_block, [&](const PriorContext& context) {
+    options = LqrPriorOptions::from_config(prior, context);
+    prior.done();
+    design = design_lqr(*options, prior);
+    return std::shared_ptr<const Prior>();
+  });
+  const std::optional<LinearModel> plant = env->linearization();
+  Json out = describe_lqr_design(*options, *design);
+  if (plant) {
+    const Eigen::MatrixXd A =
+        Eigen::Map<const RowMajor>(plant->A.data(), plant->state_dim, plant->state_dim);
+    const Eigen::MatrixXd B =
+        Eigen::Map<const RowMajor>(plant->B.data(), plant->state_dim, plant->force_dim);
+    const Eigen::VectorXcd closed_loop = closed_loop_eigenvalues(
+        A, B, options->alpha * design->gain, options->design, options->control_period);
+    out["plant_closed_loop_eigenvalues"] = eigenvalues_json(closed_loop);
+    out["plant_closed_loop_stable"] = is_stable(closed_loop, options->design);
+    out["open_loop_eigenvalues"] = eigenvalues_json(closed_loop_eigenvalues(
+        A, B, Eigen::MatrixXd::Zero(B.cols(), A.rows()), options->design, options->control_period));
+  }
   std::printf("%s\n", out.dump(2).c_str());
   return 0;
 }

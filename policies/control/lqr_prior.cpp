@@ -52,12 +52,23 @@ class LqrPrior : public Prior {
       : options_(options), design_(design) {}
 
   void act(const double* state, double* force) const override {
-    force[0] = -options_.alpha * (design_.gain(0) * state[0] + design_.gain(1) * state[1]);
+    const Eigen::Index m = design_.gain.rows(), n = design_.gain.cols();
+    for (Eigen::Index j = 0; j < m; ++j) {
+      double sum = 0.0;
+      for (Eigen::Index i = 0; i < n; ++i) sum += design_.gain(j, i) * state[i];
+      force[j] = -options_.alpha * sum;
+    }
   }
   double alpha() const override { return options_.alpha; }
   Json describe() const override { return describe_lqr_design(options_, design_); }
   std::vector<double> linear_gain() const override {
-    return {options_.alpha * design_.gain(0), options_.alpha * design_.gain(1)};
+    std::vector<double> out;
+    for (Eigen::Index j = 0; j < design_.gain.rows(); ++j) {
+      for (Eigen::Index i = 0; i < design_.gain.cols(); ++i) {
+        out.push_back(options_.alpha * design_.gain(j, i));
+      }
+    }
+    return out;
   }
 
  private:
@@ -80,21 +91,81 @@ Eigen::Matrix2d LinearOscillator::A() const {
 
 Eigen::Vector2d LinearOscillator::B() const { return {0.0, 1.0 / mass}; }
 
-LqrPriorOptions LqrPriorOptions::from_config(ConfigReader& block, const PriorContext& context) {
-  if (context.state_dim != 2 || context.force_dim != 1) {
-    block.fail("type", fmt::format("acts on the state [x, x'] with one force; this plant has {} "
-                                   "measured states and {} forces",
-                                   context.state_dim, context.force_dim));
+StructureModel LinearOscillator::structure() const {
+  StructureModel model;
+  model.mass = Eigen::MatrixXd::Constant(1, 1, mass);
+  model.damping = Eigen::MatrixXd::Constant(1, 1, damping);
+  model.stiffness = Eigen::MatrixXd::Constant(1, 1, stiffness);
+  model.name = "oscillator";
+  return model;
+}
+
+namespace {
+
+// R = 100 I / k̄ by default for a structure: the paper's one-storey weight (R = 1 / k) asks a
+// continuous design for poles that a 50 Hz control step cannot follow on the stiff upper modes of
+// the built-in buildings; a hundred times it keeps them within reach.
+constexpr double kBuildingForceWeight = 100.0;
+
+Eigen::MatrixXd read_influence(const PriorContext& context) {
+  const int n = context.state_dim / 2, m = context.force_dim;
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  return Eigen::Map<const RowMajor>(context.force_influence.data(), n, m);
+}
+
+// K as m x 2n: a flat list of 2n numbers for one force, or m rows of 2n.
+Eigen::MatrixXd read_gain(ConfigReader& block, const PriorContext& context) {
+  const int states = context.state_dim, forces = context.force_dim;
+  if (forces == 1 && !(block.raw("gain").is_array() && !block.raw("gain").empty() &&
+                       block.raw("gain")[0].is_array())) {
+    const std::vector<double> k = block.numbers("gain", std::nullopt, states);
+    return Eigen::RowVectorXd::Map(k.data(), states);
   }
+  const Eigen::MatrixXd K = to_matrix(block.matrix("gain"));
+  if (K.rows() != forces || K.cols() != states) {
+    block.fail("gain", fmt::format("is {}x{}; expected {} row(s) (one per actuator) of {} numbers "
+                                   "(the state [q; q'])",
+                                   K.rows(), K.cols(), forces, states));
+  }
+  return K;
+}
+
+}  // namespace
+
+StructureModel read_plant_model(ConfigReader& model, const PriorContext& context) {
+  const int floors = context.state_dim / 2;
+  if (model.has("path") || model.has("storeys")) {
+    StructureModel structure = read_structure(model);
+    if (structure.floors() != floors) {
+      model.fail(model.has("path") ? "path" : "storeys",
+                 fmt::format("has {} floors; the plant has {}", structure.floors(), floors));
+    }
+    return structure;
+  }
+  if (floors != 1) {
+    model.fail("mass", fmt::format("{{mass, damping, stiffness}} models one storey; the plant has "
+                                   "{} floors: give a structure ({{\"path\": ...}} or "
+                                   "{{\"storeys\": [...]}})",
+                                   floors));
+  }
+  LinearOscillator oscillator;
+  oscillator.mass = model.number("mass", std::nullopt, Range::positive());
+  oscillator.damping = model.number("damping");
+  oscillator.stiffness = model.number("stiffness");
+  model.done();
+  return oscillator.structure();
+}
+
+LqrPriorOptions LqrPriorOptions::from_config(ConfigReader& block, const PriorContext& context) {
   LqrPriorOptions o;
   o.control_period = context.control_period;
+  o.influence = read_influence(context);
   o.alpha = block.number("alpha", o.alpha, Range::non_negative());
   const std::string design = block.string("design", "continuous", {"continuous", "discrete"});
   o.design = design == "continuous" ? Design::kContinuous : Design::kDiscrete;
 
   if (block.has("gain")) {
-    const std::vector<double> k = block.numbers("gain", std::nullopt, 2);
-    o.gain = Eigen::RowVector2d(k[0], k[1]);
+    o.gain = read_gain(block, context);
     for (const char* unused : {"assumed_model", "Q", "R"}) {
       if (block.has(unused)) {
         block.fail(unused,
@@ -105,16 +176,24 @@ LqrPriorOptions LqrPriorOptions::from_config(ConfigReader& block, const PriorCon
     return o;
   }
   ConfigReader model = block.child("assumed_model", false);
-  o.assumed_model.mass = model.number("mass", std::nullopt, Range::positive());
-  o.assumed_model.damping = model.number("damping");
-  o.assumed_model.stiffness = model.number("stiffness");
-  model.done();
+  const bool oscillator = !model.has("path") && !model.has("storeys");
+  o.assumed_model = read_plant_model(model, context);
+  if (!oscillator) {
+    const Eigen::MatrixXd& K = o.assumed_model.stiffness;
+    const int n = o.assumed_model.floors();
+    o.Q = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+    o.Q.topLeftCorner(n, n) = 5.0 * K;
+    o.Q.bottomRightCorner(n, n) = o.assumed_model.mass;
+    o.R = Eigen::MatrixXd::Identity(context.force_dim, context.force_dim) *
+          (kBuildingForceWeight / (K.trace() / n));
+  }
   o.Q = matrix_or(block, "Q", o.Q);
-  // R is a number or a 1x1 matrix [[r]].
+  // R is a number (r I) or a matrix.
   if (block.has("R") && block.raw("R").is_array()) {
     o.R = to_matrix(block.matrix("R"));
   } else {
-    o.R(0, 0) = block.number("R", o.R(0, 0), Range::positive());
+    const double r = block.number("R", o.R(0, 0), Range::positive());
+    o.R = r * Eigen::MatrixXd::Identity(context.force_dim, context.force_dim);
   }
   return o;
 }
@@ -125,19 +204,18 @@ LqrDesign design_lqr(const LqrPriorOptions& options) {
     design.gain = *options.gain;
     return design;
   }
-  const LinearOscillator& model = options.assumed_model;
+  const Eigen::MatrixXd A = options.A(), B = options.B();
   AlgebraicRiccatiSolution solution;
   if (options.design == Design::kContinuous) {
-    solution = ContinuousAlgebraicRiccatiEquation(model.A(), model.B(), options.Q, options.R);
+    solution = ContinuousAlgebraicRiccatiEquation(A, B, options.Q, options.R);
   } else {
-    const DiscreteTimeModel zoh =
-        ZeroOrderHoldDiscretisation(model.A(), model.B(), options.control_period);
+    const DiscreteTimeModel zoh = ZeroOrderHoldDiscretisation(A, B, options.control_period);
     solution = DiscreteAlgebraicRiccatiEquation(zoh.A, zoh.B, options.Q, options.R);
   }
   design.gain = solution.K;
   design.residual = solution.residual;
   design.assumed_closed_loop_eigenvalues = closed_loop_eigenvalues(
-      model, options.alpha * design.gain, options.design, options.control_period);
+      A, B, options.alpha * design.gain, options.design, options.control_period);
   return design;
 }
 
@@ -151,14 +229,19 @@ LqrDesign design_lqr(const LqrPriorOptions& options, const ConfigReader& block) 
   }
 }
 
-Eigen::VectorXcd closed_loop_eigenvalues(const LinearOscillator& model,
-                                         const Eigen::RowVector2d& applied_gain, Design design,
+Eigen::VectorXcd closed_loop_eigenvalues(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                         const Eigen::MatrixXd& applied_gain, Design design,
                                          double control_period) {
-  if (design == Design::kContinuous) {
-    return sorted_eigenvalues(model.A() - model.B() * applied_gain);
-  }
-  const DiscreteTimeModel zoh = ZeroOrderHoldDiscretisation(model.A(), model.B(), control_period);
+  if (design == Design::kContinuous) return sorted_eigenvalues(A - B * applied_gain);
+  const DiscreteTimeModel zoh = ZeroOrderHoldDiscretisation(A, B, control_period);
   return sorted_eigenvalues(zoh.A - zoh.B * applied_gain);
+}
+
+Json gain_json(const Eigen::MatrixXd& gain) {
+  if (gain.rows() != 1) return to_json(gain);
+  Json flat = Json::array();
+  for (Eigen::Index i = 0; i < gain.cols(); ++i) flat.push_back(gain(0, i));
+  return flat;
 }
 
 bool is_stable(const Eigen::VectorXcd& eigenvalues, Design design) {
@@ -179,7 +262,7 @@ Json eigenvalues_json(const Eigen::VectorXcd& eigenvalues) {
 }
 
 Json describe_lqr_design(const LqrPriorOptions& options, const LqrDesign& design) {
-  Json out = {{"gain", {design.gain(0), design.gain(1)}},
+  Json out = {{"gain", gain_json(design.gain)},
               {"residual", design.residual ? Json(*design.residual) : Json()},
               {"design", design_name(options.design)},
               {"alpha", options.alpha},

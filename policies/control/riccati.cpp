@@ -8,7 +8,6 @@
 #include <functional>
 #include <limits>
 #include <optional>
-#include <unsupported/Eigen/MatrixFunctions>
 
 namespace guidedrl {
 
@@ -325,24 +324,6 @@ AlgebraicRiccatiSolution DiscreteAlgebraicRiccatiEquation(const MatrixXd& A, con
   AlgebraicRiccatiSolution solution = refine(problem, Hk);
   require_stabilising(solution, problem);
   return solution;
-}
-
-DiscreteTimeModel ZeroOrderHoldDiscretisation(const MatrixXd& A, const MatrixXd& B, double period) {
-  const Eigen::Index n = A.rows(), m = B.cols();
-  if (n == 0 || A.cols() != n || B.rows() != n) {
-    throw InputError(
-        fmt::format("ZOH discretisation: A is {}, B is {}; expected A square and B "
-                    "with as many rows",
-                    shape(A), shape(B)));
-  }
-  if (!(std::isfinite(period) && period > 0.0)) {
-    throw InputError(fmt::format("ZOH discretisation: period = {}; expected a number > 0", period));
-  }
-  MatrixXd augmented = MatrixXd::Zero(n + m, n + m);
-  augmented.topLeftCorner(n, n) = A * period;
-  augmented.topRightCorner(n, m) = B * period;
-  const MatrixXd exponential = augmented.exp();
-  return {exponential.topLeftCorner(n, n), exponential.topRightCorner(n, m)};
 }
 
 }  // namespace guidedrl

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/state_space.h"
 
 namespace guidedrl {
 
@@ -51,16 +52,5 @@ AlgebraicRiccatiSolution DiscreteAlgebraicRiccatiEquation(const Eigen::MatrixXd&
 
 // Eigenvalues sorted by real, then imaginary part, so that reports are reproducible.
 Eigen::VectorXcd sorted_eigenvalues(const Eigen::MatrixXd& M);
-
-// x[k+1] = A x[k] + B u[k] for x' = A x + B u with u held over each period (zero-order hold).
-struct DiscreteTimeModel {
-  Eigen::MatrixXd A;
-  Eigen::MatrixXd B;
-};
-
-// Exact ZOH discretisation: exp([[A, B], [0, 0]] period) = [[Ad, Bd], [0, I]]. Throws
-// InputError unless the shapes agree and period > 0.
-DiscreteTimeModel ZeroOrderHoldDiscretisation(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                                              double period);
 
 }  // namespace guidedrl

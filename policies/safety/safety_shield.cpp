@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/env.h"
 #include "core/error.h"
@@ -14,8 +15,11 @@ namespace guidedrl {
 SafetyOptions SafetyOptions::from_config(ConfigReader& block) {
   SafetyOptions o;
   ConfigReader limit = block.child("limit");
-  const std::string response = limit.string("response", "abs_acc", {"abs_acc", "displacement"});
-  o.response = response == "abs_acc" ? Response::kAbsAcceleration : Response::kDisplacement;
+  const std::string response =
+      limit.string("response", "abs_acc", {"abs_acc", "drift", "displacement"});
+  o.response = response == "abs_acc" ? Response::kAbsAcceleration
+               : response == "drift" ? Response::kDrift
+                                     : Response::kDisplacement;
   if (limit.has("value")) {
     if (limit.has("fraction_of_uncontrolled")) {
       limit.fail("value", "give either value or fraction_of_uncontrolled, not both");
@@ -55,49 +59,93 @@ SafetyOptions SafetyOptions::from_config(ConfigReader& block) {
     a.done();
     o.authority = auth;
   }
-  o.state_signals = block.strings("state_signals", o.state_signals);
-  if (o.state_signals.size() != 2) {
-    block.fail("state_signals", "expected the two signals of the state [x, x']");
-  }
   o.ground_signal = block.string("ground_signal", o.ground_signal);
   block.done();
   return o;
 }
 
+std::vector<std::string> SafetyOptions::response_signals(
+    const std::vector<std::string>& names) const {
+  const char* floor_signal = response == Response::kAbsAcceleration ? "abs_acc"
+                             : response == Response::kDrift         ? "drift"
+                                                                    : nullptr;
+  std::vector<std::string> out;
+  for (int k = 1; floor_signal; ++k) {
+    const std::string name = fmt::format("{}.{}", floor_signal, k);
+    if (std::find(names.begin(), names.end(), name) == names.end()) break;
+    out.push_back(name);
+  }
+  if (out.empty()) out.push_back(response_signal());
+  return out;
+}
+
+const char* SafetyOptions::peak_metric() const {
+  return response == Response::kAbsAcceleration ? "peak_abs_acceleration"
+         : response == Response::kDrift         ? "peak_interstorey_drift"
+                                                : "peak_displacement";
+}
+
 const char* SafetyOptions::response_signal() const {
-  return response == Response::kAbsAcceleration ? "abs_acc" : "x";
+  return response == Response::kAbsAcceleration ? "abs_acc"
+         : response == Response::kDrift         ? "drift"
+                                                : "x";
 }
 
 SafetyShield::SafetyShield(SafetyOptions options, Plant plant)
     : options_(std::move(options)), plant_(std::move(plant)) {
-  if (plant_.action_dim != 1) {
-    throw InputError(
-        fmt::format("safety: the shield supports single-force plants; this env has {} forces",
-                    plant_.action_dim));
-  }
   const auto& names = plant_.signal_names;
-  response_index_ = signal_index(names, options_.response_signal(), "safety.limit.response");
-  ground_index_ = signal_index(names, options_.ground_signal, "safety.ground_signal");
-  for (const auto& name : options_.state_signals) {
-    state_indices_.push_back(signal_index(names, name, "safety.state_signals"));
+  for (const std::string& name : options_.response_signals(names)) {
+    response_indices_.push_back(signal_index(names, name, "safety.limit.response"));
   }
-  state_.resize(state_indices_.size());
+  ground_index_ = signal_index(names, options_.ground_signal, "safety.ground_signal");
+  prior_force_ = Eigen::VectorXd::Zero(plant_.action_dim);
   const auto& s = options_.supervisor;
   if (s && !plant_.fallback) throw InputError("safety.supervisor: no fallback controller");
   if (s && s->predict) {
     if (!plant_.prediction_model) throw InputError("safety.supervisor.model: missing");
-    const LinearOscillator& m = *plant_.prediction_model;
-    Eigen::Matrix2d inputs;
-    inputs << m.B(), Eigen::Vector2d(0.0, -1.0);  // force, ground acceleration
-    const DiscreteTimeModel zoh = ZeroOrderHoldDiscretisation(m.A(), inputs, plant_.control_period);
-    Ad_ = zoh.A;
-    Bu_ = zoh.B.col(0);
-    Bg_ = zoh.B.col(1);
+    build_prediction();
+  }
+}
+
+void SafetyShield::build_prediction() {
+  const StructureModel& m = *plant_.prediction_model;
+  const int n = m.floors(), forces = plant_.action_dim;
+  const int rows = static_cast<int>(response_indices_.size());
+  const bool per_floor = options_.response != SafetyOptions::Response::kDisplacement;
+  if (per_floor && rows != n) {
+    throw InputError(
+        fmt::format("safety.supervisor.model: has {} floors; the env has {}", n, rows));
+  }
+  const Eigen::MatrixXd A = m.state_matrix(), B = m.force_input(plant_.influence);
+  Eigen::MatrixXd inputs(2 * n, forces + 1);
+  inputs << B, m.ground_input();
+  const DiscreteTimeModel zoh = ZeroOrderHoldDiscretisation(A, inputs, plant_.control_period);
+  Ad_ = zoh.A;
+  Bu_ = zoh.B.leftCols(forces);
+  Bg_ = zoh.B.rightCols(1);
+  Cy_ = Eigen::MatrixXd::Zero(rows, 2 * n);
+  Dy_ = Eigen::MatrixXd::Zero(rows, forces);
+  switch (options_.response) {
+    case SafetyOptions::Response::kAbsAcceleration:
+      // q'' + a_g = M⁻¹ (B u - C q' - K q): the velocity rows of the state equation.
+      Cy_ = A.bottomRows(n);
+      Dy_ = B.bottomRows(n);
+      break;
+    case SafetyOptions::Response::kDrift:
+      for (int k = 0; k < n; ++k) {
+        Cy_(k, k) = 1.0;
+        if (k > 0) Cy_(k, k - 1) = -1.0;
+      }
+      break;
+    case SafetyOptions::Response::kDisplacement:
+      Cy_(0, n - 1) = 1.0;
+      break;
   }
 }
 
 void SafetyShield::begin_episode(int episode, double uncontrolled_peak,
-                                 const std::vector<double>& signals) {
+                                 const std::vector<double>& signals,
+                                 const std::vector<double>& state) {
   episode_ = SafetyEpisode{};
   episode_.limit =
       options_.limit_value ? *options_.limit_value : options_.limit_fraction * uncontrolled_peak;
@@ -108,40 +156,60 @@ void SafetyShield::begin_episode(int episode, double uncontrolled_peak,
   }
   supervising_ = false;
   calm_steps_ = 0;
-  read_state(signals);
+  read_state(signals, state);
 }
 
-void SafetyShield::read_state(const std::vector<double>& signals) {
-  for (size_t i = 0; i < state_indices_.size(); ++i) state_[i] = signals[state_indices_[i]];
+void SafetyShield::read_state(const std::vector<double>& signals,
+                              const std::vector<double>& state) {
+  state_ = Eigen::VectorXd::Map(state.data(), static_cast<Eigen::Index>(state.size()));
   ground_ = signals[ground_index_];
   // The env adds the same prior on the same state to the next action; recomputing it here (a
   // gain times the state) keeps the shield independent of how the env reports it.
-  prior_force_ = 0.0;
-  if (plant_.guiding_prior) plant_.guiding_prior->act(state_.data(), &prior_force_);
+  prior_force_.setZero();
+  if (plant_.guiding_prior) plant_.guiding_prior->act(state_.data(), prior_force_.data());
 }
 
 double SafetyShield::bound() const { return episode_.authority.value_or(plant_.action_scale); }
 
 SafetyShield::Prediction SafetyShield::predict() const {
-  // The response one step ahead is affine in the force: r(u) = offset + slope * u.
-  const Eigen::Vector2d free = Ad_ * Eigen::Vector2d(state_[0], state_[1]) + Bg_ * ground_;
-  if (options_.response == SafetyOptions::Response::kDisplacement) return {free[0], Bu_[0]};
-  const LinearOscillator& m = *plant_.prediction_model;
-  return {-(m.damping * free[1] + m.stiffness * free[0]) / m.mass,
-          (1.0 - m.damping * Bu_[1] - m.stiffness * Bu_[0]) / m.mass};
+  // The response one step ahead is affine in the forces: y(u) = offset + slope u.
+  const Eigen::VectorXd free = Ad_ * state_ + Bg_ * ground_;
+  return {Cy_ * free, Cy_ * Bu_ + Dy_};
 }
 
-double SafetyShield::fallback_weight(const Prediction& next, double force, double threshold) {
+double SafetyShield::fallback_weight(const Prediction& next, const Eigen::VectorXd& force,
+                                     double threshold) {
   // A fallback switched in on an excited structure can jump the force, and with it the
-  // acceleration. Its force is scaled by the largest weight in [0, 1] predicted to keep the
-  // response below the threshold (or the weight predicted closest to it). Only scaling between
-  // no force and the fallback's: a force built from the wrong model could destabilise the plant.
-  const double r0 = next.offset, dr = next.slope * force;
-  if (std::abs(r0 + dr) <= threshold || dr == 0.0) return 1.0;
-  const double lo = std::min((-threshold - r0) / dr, (threshold - r0) / dr);
-  const double hi = std::max((-threshold - r0) / dr, (threshold - r0) / dr);
-  if (hi >= 0.0 && lo <= 1.0) return std::min(hi, 1.0);
-  return std::clamp(-r0 / dr, 0.0, 1.0);
+  // acceleration. Its forces are scaled by the largest weight in [0, 1] predicted to keep every
+  // watched response below the threshold (or, when none does, the weight predicted to keep the
+  // largest closest to it). Only scaling between no force and the fallback's: a force built from
+  // the wrong model could destabilise the plant.
+  const Eigen::VectorXd r0 = next.offset, dr = next.slope * force;
+  if ((r0 + dr).cwiseAbs().maxCoeff() <= threshold || dr.isZero()) return 1.0;
+  double lo = -std::numeric_limits<double>::infinity(), hi = -lo;
+  for (Eigen::Index j = 0; j < r0.size(); ++j) {
+    if (dr[j] == 0.0) {
+      if (std::abs(r0[j]) > threshold) lo = 1.0, hi = 0.0;  // no weight helps this one
+      continue;
+    }
+    const double a = (-threshold - r0[j]) / dr[j], b = (threshold - r0[j]) / dr[j];
+    lo = std::max(lo, std::min(a, b));
+    hi = std::min(hi, std::max(a, b));
+  }
+  if (lo <= hi && hi >= 0.0 && lo <= 1.0) return std::min(hi, 1.0);
+  if (r0.size() == 1) return std::clamp(-r0[0] / dr[0], 0.0, 1.0);
+  // The largest |response| is convex in the weight: ternary search on [0, 1].
+  const auto peak = [&](double w) { return (r0 + w * dr).cwiseAbs().maxCoeff(); };
+  double a = 0.0, b = 1.0;
+  for (int i = 0; i < 100; ++i) {
+    const double m1 = a + (b - a) / 3.0, m2 = b - (b - a) / 3.0;
+    if (peak(m1) <= peak(m2)) {
+      b = m2;
+    } else {
+      a = m1;
+    }
+  }
+  return 0.5 * (a + b);
 }
 
 void SafetyShield::take_over() {
@@ -151,33 +219,39 @@ void SafetyShield::take_over() {
 }
 
 bool SafetyShield::shape(float* action) {
+  const int forces = plant_.action_dim;
   const auto& a = options_.authority;
   if (!supervising_ && a) {
-    const double limit = a->kind == SafetyOptions::Authority::Kind::kRamp
-                             ? bound()
-                             : a->kappa * std::abs(prior_force_) + a->epsilon;
-    action[0] = static_cast<float>(std::clamp(static_cast<double>(action[0]), -limit, limit));
+    for (int j = 0; j < forces; ++j) {
+      const double limit = a->kind == SafetyOptions::Authority::Kind::kRamp
+                               ? bound()
+                               : a->kappa * std::abs(prior_force_[j]) + a->epsilon;
+      action[j] = static_cast<float>(std::clamp(static_cast<double>(action[j]), -limit, limit));
+    }
   }
   const auto& s = options_.supervisor;
   if (!s) return true;
   const double threshold = s->trigger * episode_.limit;
   std::optional<Prediction> next;
   if (s->predict) next = predict();
-  if (!supervising_ && next && std::abs(next->at(action[0] + prior_force_)) > threshold) {
-    take_over();
+  if (!supervising_ && next) {
+    Eigen::VectorXd candidate = prior_force_;
+    for (int j = 0; j < forces; ++j) candidate[j] += action[j];
+    if (next->peak(candidate) > threshold) take_over();
   }
   if (!supervising_) return true;
-  double force = 0.0;
-  plant_.fallback->act(state_.data(), &force);
+  Eigen::VectorXd force = Eigen::VectorXd::Zero(forces);
+  plant_.fallback->act(state_.data(), force.data());
   if (next) force *= fallback_weight(*next, force, threshold);
-  action[0] = static_cast<float>(force - prior_force_);
+  for (int j = 0; j < forces; ++j) action[j] = static_cast<float>(force[j] - prior_force_[j]);
   ++episode_.supervised_steps;
   return false;
 }
 
-void SafetyShield::observe(const std::vector<double>& signals) {
-  read_state(signals);
-  const double response = std::abs(signals[response_index_]);
+void SafetyShield::observe(const std::vector<double>& signals, const std::vector<double>& state) {
+  read_state(signals, state);
+  double response = 0.0;  // the worst floor's
+  for (const int index : response_indices_) response = std::max(response, std::abs(signals[index]));
   const double limit = episode_.limit;
   ++episode_.steps;
   episode_.peak_response = std::max(episode_.peak_response, response);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <Eigen/Dense>
 #include <memory>
 #include <optional>
 #include <string>
@@ -7,7 +8,7 @@
 
 #include "core/config.h"
 #include "core/prior.h"
-#include "policies/control/lqr_prior.h"
+#include "core/structure.h"
 
 namespace guidedrl {
 
@@ -15,8 +16,9 @@ namespace guidedrl {
 // control to a trusted fallback controller near the limit (a simplex architecture) and a bound on
 // the RL part's authority. Absent, training is exactly as without the feature.
 struct SafetyOptions {
-  // The protected response: the peak of |abs_acc| (absolute acceleration) or |x| (displacement).
-  enum class Response { kAbsAcceleration, kDisplacement };
+  // The protected response: the peak absolute acceleration (of the worst floor), the peak storey
+  // drift (of the worst storey) or the peak roof displacement.
+  enum class Response { kAbsAcceleration, kDrift, kDisplacement };
   Response response = Response::kAbsAcceleration;
   // The limit is `limit_value` when given, else `limit_fraction` x the uncontrolled peak of the
   // episode's record.
@@ -29,7 +31,7 @@ struct SafetyOptions {
     int hold = 25;
     bool learn_from_supervised = true;  // store the supervisor's transitions for the learner
     // Also take over before a step whose response, predicted one step ahead on `model` from the
-    // measured state, the ground acceleration and the candidate force, would exceed the trigger:
+    // measured state, the ground acceleration and the candidate forces, would exceed the trigger:
     // the RL part moves the absolute acceleration within a step, faster than a measured trigger.
     bool predict = true;
   };
@@ -47,15 +49,19 @@ struct SafetyOptions {
   };
   std::optional<Authority> authority;
 
-  // Env signals holding the prior's state [x, x'] and the ground acceleration, read after every
-  // step.
-  std::vector<std::string> state_signals = {"x", "v"};
+  // The env signal holding the ground acceleration, read after every step.
   std::string ground_signal = "ground_acc";
 
   // Reads every key of the block except supervisor.{alpha, fallback, model} (the fallback prior
   // and the prediction model, built by the caller).
   static SafetyOptions from_config(ConfigReader& block);
-  const char* response_signal() const;  // "abs_acc" or "x"
+  // The response's signals among `names`: every floor's ("abs_acc.k", "drift.k") where the env
+  // has floors, else the one-storey signal ("abs_acc"; "x" for the displacement).
+  std::vector<std::string> response_signals(const std::vector<std::string>& names) const;
+  // The key of the response's peak in the response metrics (metrics.json).
+  const char* peak_metric() const;
+  // The response's name in reports: "abs_acc", "drift" or "x".
+  const char* response_signal() const;
 };
 
 // What the shield saw in one episode.
@@ -78,8 +84,10 @@ class SafetyShield {
   struct Plant {
     const Prior* guiding_prior = nullptr;  // the env's own prior (null for none)
     std::unique_ptr<Prior> fallback;       // the supervisor's controller, at its weight
-    // The model the supervisor predicts with (required when it predicts).
-    std::optional<LinearOscillator> prediction_model;
+    // The model the supervisor predicts with (required when it predicts), and where the plant's
+    // forces act on it (n floors x m forces).
+    std::optional<StructureModel> prediction_model;
+    Eigen::MatrixXd influence = Eigen::MatrixXd::Ones(1, 1);
     double control_period = 0.02;
     std::vector<std::string> signal_names;  // Env::signal_names()
     int action_dim = 1;
@@ -89,41 +97,50 @@ class SafetyShield {
 
   const SafetyOptions& options() const { return options_; }
 
-  // Starts an episode: the limit follows from the record's uncontrolled peak response.
-  void begin_episode(int episode, double uncontrolled_peak, const std::vector<double>& signals);
+  // Starts an episode: the limit follows from the record's uncontrolled peak response. `signals`
+  // and `state` are the env's at reset (Env::reset_signals(), Env::state()).
+  void begin_episode(int episode, double uncontrolled_peak, const std::vector<double>& signals,
+                     const std::vector<double>& state);
   // True when the supervisor controls the next step.
   bool supervising() const { return supervising_; }
-  // Limits the agent's action to its authority in place and returns true ("the agent's own
-  // action"), unless the supervisor is in control (or takes over because the action is predicted
-  // to cross the trigger): then writes the RL part that makes the applied force the fallback's
-  // (the env adds its prior's force to it) and returns false. Single-force plants.
+  // Limits the agent's action (one force per actuator) to its authority in place and returns true
+  // ("the agent's own action"), unless the supervisor is in control (or takes over because the
+  // action is predicted to cross the trigger): then writes the RL part that makes the applied
+  // forces the fallback's (the env adds its prior's forces to it) and returns false.
   bool shape(float* action);
-  // After a step: the env's signals (Env::signal_names() layout).
-  void observe(const std::vector<double>& signals);
+  // After a step: the env's signals (Env::signal_names() layout) and state (Env::state()).
+  void observe(const std::vector<double>& signals, const std::vector<double>& state);
   const SafetyEpisode& episode() const { return episode_; }
 
  private:
-  void read_state(const std::vector<double>& signals);
+  void read_state(const std::vector<double>& signals, const std::vector<double>& state);
   void take_over();
   double bound() const;
-  // The response after one step of total force u, predicted on the model: offset + slope * u.
+  // The response components after one step of total forces u, predicted on the model:
+  // offset + slope u (one row per floor or storey watched).
   struct Prediction {
-    double offset, slope;
-    double at(double u) const { return offset + slope * u; }
+    Eigen::VectorXd offset;
+    Eigen::MatrixXd slope;
+    double peak(const Eigen::VectorXd& u) const {
+      return (offset + slope * u).cwiseAbs().maxCoeff();
+    }
   };
   Prediction predict() const;
-  static double fallback_weight(const Prediction& next, double force, double threshold);
+  static double fallback_weight(const Prediction& next, const Eigen::VectorXd& force,
+                                double threshold);
+  void build_prediction();
 
   SafetyOptions options_;
   Plant plant_;
-  int response_index_, ground_index_;
-  std::vector<int> state_indices_;
-  std::vector<double> state_;
+  std::vector<int> response_indices_;
+  int ground_index_;
+  Eigen::VectorXd state_;
   double ground_ = 0.0;
-  double prior_force_ = 0.0;  // the guiding prior's force on the current state
-  // One step of the prediction model: [x, x']+ = Ad [x, x'] + Bu u + Bg a_g.
-  Eigen::Matrix2d Ad_;
-  Eigen::Vector2d Bu_, Bg_;
+  Eigen::VectorXd prior_force_;  // the guiding prior's forces on the current state
+  // One step of the prediction model, x+ = Ad x + Bu u + Bg a_g on x = [q; q'], and the watched
+  // response y = Cy x+ + Dy u.
+  Eigen::MatrixXd Ad_, Bu_, Cy_, Dy_;
+  Eigen::VectorXd Bg_;
   bool supervising_ = false;
   int calm_steps_ = 0;  // consecutive steps below release x limit while supervising
   SafetyEpisode episode_;
