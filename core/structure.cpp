@@ -115,6 +115,16 @@ MatrixXd rayleigh_damping(const StructureModel& model, ConfigReader& damping) {
   }
   if (pairs[0][0] == pairs[1][0]) bad("the same mode twice");
   const Eigen::Vector2d a = lhs.partialPivLu().solve(rhs);
+  // Outside the two modes the ratio follows a0 / (2 ω) + a1 ω / 2, which is negative for some mode
+  // when a0 or a1 is: that building would gain energy on its own.
+  for (int i = 0; i < model.floors(); ++i) {
+    const double ratio = a(0) / (2.0 * omega(i)) + a(1) * omega(i) / 2.0;
+    if (ratio < 0.0) {
+      damping.fail("rayleigh", fmt::format("gives mode {} the damping ratio {:.3g} < 0; choose "
+                                           "ratios that damp every mode or use modal damping",
+                                           i + 1, ratio));
+    }
+  }
   return a(0) * model.mass + a(1) * model.stiffness;
 }
 
@@ -211,19 +221,20 @@ bool StructureModel::has_cubic_storeys() const {
 }
 
 MatrixXd StructureModel::state_matrix() const {
+  // Solved rather than multiplied by M⁻¹: one storey then gives -k / m and -c / m exactly.
   const int n = floors();
-  const MatrixXd inverse_mass = mass.inverse();
+  const auto lu = mass.partialPivLu();
   MatrixXd A = MatrixXd::Zero(2 * n, 2 * n);
   A.topRightCorner(n, n).setIdentity();
-  A.bottomLeftCorner(n, n) = -inverse_mass * stiffness;
-  A.bottomRightCorner(n, n) = -inverse_mass * damping;
+  A.bottomLeftCorner(n, n) = -lu.solve(stiffness);
+  A.bottomRightCorner(n, n) = -lu.solve(damping);
   return A;
 }
 
 MatrixXd StructureModel::force_input(const MatrixXd& influence) const {
   const int n = floors();
   MatrixXd B = MatrixXd::Zero(2 * n, influence.cols());
-  B.bottomRows(n) = mass.llt().solve(influence);
+  B.bottomRows(n) = mass.partialPivLu().solve(influence);
   return B;
 }
 

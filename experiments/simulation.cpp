@@ -1,5 +1,7 @@
 #include "experiments/simulation.h"
 
+#include <algorithm>
+
 #include "core/files.h"
 #include "experiments/closed_loop.h"
 #include "experiments/env_setup.h"
@@ -13,6 +15,16 @@ namespace {
 
 const std::vector<std::string> kTimeseriesColumns = {"time",    "x",          "v",
                                                      "abs_acc", "ground_acc", "force"};
+
+// The columns every env shares, then the env's own signals (a building's floors and actuators).
+std::vector<std::string> timeseries_columns(const Env& env) {
+  std::vector<std::string> columns = kTimeseriesColumns;
+  const std::vector<std::string>& shared = required_signals();
+  for (const std::string& name : env.signal_names()) {
+    if (std::find(shared.begin(), shared.end(), name) == shared.end()) columns.push_back(name);
+  }
+  return columns;
+}
 
 }  // namespace
 
@@ -52,10 +64,10 @@ SimulationOutcome simulate_config(ConfigDocument doc, const std::string& out,
 
   write_json_atomic(staged.path() + "/config.json", resolved_config(doc));
   if (write_timeseries) {
-    write_file_atomic(staged.path() + "/timeseries.csv",
-                      controlled_series.to_csv(kTimeseriesColumns));
+    const std::vector<std::string> columns = timeseries_columns(*controlled.env);
+    write_file_atomic(staged.path() + "/timeseries.csv", controlled_series.to_csv(columns));
     write_file_atomic(staged.path() + "/timeseries_uncontrolled.csv",
-                      uncontrolled_series.to_csv(kTimeseriesColumns));
+                      uncontrolled_series.to_csv(columns));
   }
   write_json_atomic(staged.path() + "/metrics.json", metrics);
   staged.commit();

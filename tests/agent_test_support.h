@@ -93,17 +93,18 @@ struct EnvAndPrior {
   std::unique_ptr<Env> env;
 };
 
-// Builds the prior (when the document has a `prior` block) and the env, as a run does.
+// Builds the env and, when the document has a `prior` block, its prior, designed for the env's
+// PriorContext (state, forces, control period), as a run does.
 inline EnvAndPrior make_env_and_prior(ConfigDocument& doc) {
   EnvAndPrior out;
   ConfigReader env_block = doc.reader("env");
-  if (doc.root.contains("prior")) {
-    ConfigReader prior_block = doc.reader("prior");
-    PriorContext context;
-    context.control_period = env_block.number("dt", 0.02);
-    out.prior = make_prior(prior_block, context);
-  }
-  out.env = make_env(env_block, out.prior);
+  out.env = make_env(env_block, [&](const PriorContext& context) {
+    if (doc.root.contains("prior")) {
+      ConfigReader prior_block = doc.reader("prior");
+      out.prior = make_prior(prior_block, context);
+    }
+    return out.prior;
+  });
   return out;
 }
 

@@ -116,8 +116,15 @@ TEST_CASE("the discrete design uses the DARE on the ZOH model at the control per
   CHECK(facts["design"] == "discrete");
   CHECK(facts["control_period"] == 0.02);
   CHECK(facts["residual"].get<double>() <= 1e-8);
-  const LinearOscillator model{1.6, -0.5, 181.0};
-  const DiscreteTimeModel zoh = ZeroOrderHoldDiscretisation(model.A(), model.B(), 0.02);
+  // The assumed model as the prior holds it: the oscillator as a one-floor structure, whose A and
+  // B are the oscillator's (up to rounding: -k/m is computed as -(1/m) k).
+  const LinearOscillator oscillator{1.6, -0.5, 181.0};
+  const StructureModel model = oscillator.structure();
+  const Eigen::MatrixXd A = model.state_matrix(),
+                        B = model.force_input(Eigen::MatrixXd::Ones(1, 1));
+  CHECK(A.isApprox(Eigen::MatrixXd(oscillator.A()), 1e-15));
+  CHECK(B.isApprox(Eigen::MatrixXd(oscillator.B()), 1e-15));
+  const DiscreteTimeModel zoh = ZeroOrderHoldDiscretisation(A, B, 0.02);
   const Eigen::MatrixXd K =
       DiscreteAlgebraicRiccatiEquation(zoh.A, zoh.B, Eigen::Vector2d(500.0, 1.0).asDiagonal(),
                                        Eigen::MatrixXd::Constant(1, 1, 0.01))
@@ -134,16 +141,19 @@ TEST_CASE("the discrete design uses the DARE on the ZOH model at the control per
 
 TEST_CASE("the design can be computed from options without building a prior") {
   LqrPriorOptions options;
-  options.assumed_model = {1.6, -0.5, 181.0};
+  options.assumed_model = LinearOscillator{1.6, -0.5, 181.0}.structure();
   options.Q = Eigen::Vector2d(5e4, 100.0).asDiagonal();
   options.R(0, 0) = 1.0;
   const LqrDesign design = design_lqr(options);
-  CHECK(design.gain(0) == Approx(106.6).epsilon(1e-3));
-  CHECK(design.gain(1) == Approx(21.5).epsilon(1e-3));
+  REQUIRE(design.gain.rows() == 1);
+  REQUIRE(design.gain.cols() == 2);
+  CHECK(design.gain(0, 0) == Approx(106.6).epsilon(1e-3));
+  CHECK(design.gain(0, 1) == Approx(21.5).epsilon(1e-3));
 
   // The true plant m = 1, c = 0.4, k = 100: open loop -0.2 ± 9.998i, stable under the prior.
   const LinearOscillator plant{1.0, 0.4, 100.0};
-  const auto open = closed_loop_eigenvalues(plant, Eigen::RowVector2d::Zero(),
+  const Eigen::MatrixXd A = plant.A(), B = plant.B();
+  const auto open = closed_loop_eigenvalues(A, B, Eigen::MatrixXd::Zero(1, 2),
                                             LqrPriorOptions::Design::kContinuous, 0.02);
   const Json open_pairs = eigenvalues_json(open);
   REQUIRE(open_pairs.size() == 2);
@@ -151,12 +161,13 @@ TEST_CASE("the design can be computed from options without building a prior") {
   CHECK(open_pairs[0][1].get<double>() == Approx(-std::sqrt(100.0 - 0.04)));
   CHECK(open_pairs[1][1].get<double>() == Approx(std::sqrt(100.0 - 0.04)));
   const auto closed =
-      closed_loop_eigenvalues(plant, design.gain, LqrPriorOptions::Design::kContinuous, 0.02);
+      closed_loop_eigenvalues(A, B, design.gain, LqrPriorOptions::Design::kContinuous, 0.02);
   CHECK(is_stable(closed, LqrPriorOptions::Design::kContinuous));
-  CHECK(closed.real().sum() == Approx(-(0.4 + design.gain(1))));
-  CHECK_FALSE(is_stable(closed_loop_eigenvalues(plant, Eigen::RowVector2d(-150.0, 0.0),
-                                                LqrPriorOptions::Design::kContinuous, 0.02),
-                        LqrPriorOptions::Design::kContinuous));
+  CHECK(closed.real().sum() == Approx(-(0.4 + design.gain(0, 1))));
+  const Eigen::MatrixXd pushing = Eigen::RowVector2d(-150.0, 0.0);
+  CHECK_FALSE(
+      is_stable(closed_loop_eigenvalues(A, B, pushing, LqrPriorOptions::Design::kContinuous, 0.02),
+                LqrPriorOptions::Design::kContinuous));
 }
 
 TEST_CASE("bad LQR prior blocks are rejected at their JSON path") {
@@ -188,11 +199,27 @@ TEST_CASE("bad LQR prior blocks are rejected at their JSON path") {
   CHECK(error_of(with(paper, "alpah", 0.5))
             .find("prior.alpah: unknown key; did you mean \"prior.alpha\"?") != std::string::npos);
 
+  // {mass, damping, stiffness} is a one-storey model: a plant of two floors needs a structure.
+  PriorContext two_floors;
+  two_floors.state_dim = 4;
+  two_floors.force_influence = {1.0, 0.0};
+  CHECK(input_error_of([&] { build(paper, two_floors); }) ==
+        "test.json: prior.assumed_model.mass = 1.6: {mass, damping, stiffness} models one storey; "
+        "the plant has 2 floors: give a structure ({\"path\": ...} or {\"storeys\": [...]})");
+  // An explicit gain has one row of 2n numbers per force.
   PriorContext two_forces;
   two_forces.force_dim = 2;
-  CHECK_THROWS_WITH(build(paper, two_forces),
-                    "test.json: prior.type = \"lqr\": acts on the state [x, x'] with one force; "
-                    "this plant has 2 measured states and 2 forces");
+  two_forces.force_influence = {1.0, 1.0};
+  CHECK(input_error_of([&] {
+          build(Json{{"type", "lqr"}, {"gain", {100.0, 20.0}}}, two_forces);
+        }) ==
+        "test.json: prior.gain = [100.0,20.0]: expected a matrix as a list of rows of numbers, "
+        "e.g. [[1, 0], [0, 1]]");
+  CHECK(input_error_of([&] {
+          build(Json{{"type", "lqr"}, {"gain", {{100.0, 20.0}}}}, two_forces);
+        }) ==
+        "test.json: prior.gain = [[100.0,20.0]]: is 1x2; expected 2 row(s) (one per actuator) "
+        "of 2 numbers (the state [q; q'])");
 }
 
 TEST_CASE("guidedrl lqr prints the design and its closed loop on the true plant") {
@@ -236,7 +263,9 @@ TEST_CASE("guidedrl lqr prints the design and its closed loop on the true plant"
 
 TEST_CASE("guidedrl lqr rejects bad input with one line and exit status 2") {
   TempDir dir;
-  write_text(dir.file("config.json"), Json{{"prior", paper_prior()}}.dump());
+  // The env's type is required (its plant is linearised for the report); the rest defaults.
+  write_text(dir.file("config.json"),
+             Json{{"env", {{"type", "duffing"}}}, {"prior", paper_prior()}}.dump());
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"--set prior.R=0", "prior.R = 0: expected a number > 0"},
       {"--set prior.R=-1", "prior.R = -1: expected a number > 0"},

@@ -10,6 +10,7 @@
 
 #include "core/agent.h"
 #include "experiments/trainer.h"
+#include "policies/control/lqr_prior.h"
 #include "test_support.h"
 #include "tiny_run_config.h"
 
@@ -33,6 +34,9 @@ const std::vector<std::string> kSignals = {"x", "v", "abs_acc", "ground_acc"};
 
 std::vector<double> signals(double x, double abs_acc) { return {x, 0.0, abs_acc, 0.0}; }
 
+// The env's state [x, v] (Env::state()), which the priors and the prediction act on.
+std::vector<double> state(double x, double v = 0.0) { return {x, v}; }
+
 SafetyOptions options_from(Json block) {
   ConfigReader reader(&block, "safety", std::make_shared<ConfigOrigin>());
   return SafetyOptions::from_config(reader);
@@ -40,7 +44,7 @@ SafetyOptions options_from(Json block) {
 
 SafetyShield make_shield(const Json& block, const Prior* guiding = nullptr,
                          double fallback_gain = 2.0,
-                         std::optional<LinearOscillator> model = std::nullopt) {
+                         std::optional<StructureModel> model = std::nullopt) {
   SafetyShield::Plant plant;
   plant.guiding_prior = guiding;
   plant.fallback = std::make_unique<ProportionalPrior>(fallback_gain);
@@ -122,16 +126,16 @@ size_t first_index_above(const std::vector<double>& values, double bound) {
 TEST_CASE("the supervisor takes over above trigger x limit and hands back after hold calm steps") {
   ProportionalPrior guiding(1.0);
   SafetyShield shield = make_shield(kMeasuredSupervisor, &guiding, 2.0);
-  shield.begin_episode(1, 0.0, signals(0.0, 0.0));
+  shield.begin_episode(1, 0.0, signals(0.0, 0.0), state(0.0));
   CHECK(shield.episode().limit == 10.0);
 
-  shield.observe(signals(0.1, 7.9));
+  shield.observe(signals(0.1, 7.9), state(0.1));
   CHECK_FALSE(shield.supervising());
   float action[1] = {0.3f};
   CHECK(shield.shape(action));
   CHECK(action[0] == 0.3f);
 
-  shield.observe(signals(0.1, 8.1));
+  shield.observe(signals(0.1, 8.1), state(0.1));
   REQUIRE(shield.supervising());
   CHECK(shield.episode().interventions == 1);
   // The RL part makes the applied force the fallback's: -2 x, minus the guiding prior's -1 x.
@@ -139,14 +143,14 @@ TEST_CASE("the supervisor takes over above trigger x limit and hands back after 
   CHECK(action[0] == Approx(-2.0 * 0.1 - (-1.0 * 0.1)));
 
   for (double response : {4.0, 4.0, 6.0, 4.0, 4.0}) {
-    shield.observe(signals(0.0, response));
+    shield.observe(signals(0.0, response), state(0.0));
     CHECK(shield.supervising());  // a step at 6 > release x limit restarts the hold count
   }
-  shield.observe(signals(0.0, 4.0));
+  shield.observe(signals(0.0, 4.0), state(0.0));
   CHECK_FALSE(shield.supervising());
   CHECK(shield.episode().steps_above_limit == 0);
 
-  shield.observe(signals(0.0, 11.0));
+  shield.observe(signals(0.0, 11.0), state(0.0));
   CHECK(shield.supervising());
   CHECK(shield.episode().interventions == 2);
   CHECK(shield.episode().steps_above_limit == 1);
@@ -157,11 +161,11 @@ TEST_CASE("the supervisor takes over above trigger x limit and hands back after 
 TEST_CASE("the limit defaults to the uncontrolled peak and a new episode starts unsupervised") {
   SafetyShield shield = make_shield(
       {{"limit", {{"fraction_of_uncontrolled", 0.9}}}, {"supervisor", {{"predict", false}}}});
-  shield.begin_episode(1, 4.0, signals(0.0, 0.0));
+  shield.begin_episode(1, 4.0, signals(0.0, 0.0), state(0.0));
   CHECK(shield.episode().limit == Approx(3.6));
-  shield.observe(signals(0.0, 3.0));  // > 0.8 x 3.6
+  shield.observe(signals(0.0, 3.0), state(0.0));  // > 0.8 x 3.6
   CHECK(shield.supervising());
-  shield.begin_episode(2, 2.0, signals(0.0, 0.0));
+  shield.begin_episode(2, 2.0, signals(0.0, 0.0), state(0.0));
   CHECK_FALSE(shield.supervising());
   CHECK(shield.episode().limit == Approx(1.8));
   CHECK(shield.episode().interventions == 0);
@@ -171,22 +175,43 @@ TEST_CASE("a displacement limit watches |x|, measured and predicted") {
   const LinearOscillator plant{1.0, 0.0, 100.0};
   SafetyShield measured = make_shield({{"limit", {{"response", "displacement"}, {"value", 0.01}}},
                                        {"supervisor", {{"predict", false}}}});
-  measured.begin_episode(1, 0.0, signals(0.0, 0.0));
-  measured.observe(signals(0.0079, 100.0));  // any acceleration; 0.0079 < 0.8 x 0.01
+  measured.begin_episode(1, 0.0, signals(0.0, 0.0), state(0.0));
+  measured.observe(signals(0.0079, 100.0), state(0.0079));  // any acceleration; 0.0079 < 0.8 x 0.01
   CHECK_FALSE(measured.supervising());
-  measured.observe(signals(-0.0081, 0.0));
+  measured.observe(signals(-0.0081, 0.0), state(-0.0081));
   CHECK(measured.supervising());
   CHECK(measured.episode().peak_response == 0.0081);
 
   SafetyShield predicted = make_shield(
       {{"limit", {{"response", "displacement"}, {"value", 0.01}}}, {"supervisor", Json::object()}},
-      nullptr, 0.0, plant);
-  predicted.begin_episode(1, 0.0, signals(0.0, 0.0));
-  predicted.observe({0.0075, 0.5, 0.0, 0.0});  // moving outwards at 0.5 m/s: 0.0175 next step
+      nullptr, 0.0, plant.structure());
+  predicted.begin_episode(1, 0.0, signals(0.0, 0.0), state(0.0));
+  predicted.observe({0.0075, 0.5, 0.0, 0.0},
+                    state(0.0075, 0.5));  // moving outwards at 0.5 m/s: 0.0175 next step
   CHECK_FALSE(predicted.supervising());
   float action[1] = {0.0f};
   CHECK_FALSE(predicted.shape(action));
   CHECK(predicted.supervising());
+}
+
+TEST_CASE("the shield reads the state from Env::state(), not from the x and v signals") {
+  // The signals report x = 0 (as a building's relative displacements would not be [x, v]); the
+  // priors and the takeover act on the state passed beside them.
+  ProportionalPrior guiding(10.0);
+  SafetyShield bounded = make_shield(
+      {{"authority", {{"type", "relative"}, {"kappa", 0.5}, {"epsilon", 0.05}}}}, &guiding);
+  bounded.begin_episode(1, 1.0, signals(0.0, 0.0), state(0.04));
+  float action[1] = {-0.4f};
+  bounded.shape(action);
+  CHECK(action[0] == Approx(-0.25));  // prior force -0.4 on the state: 0.5 x 0.4 + 0.05
+
+  ProportionalPrior weak(1.0);
+  SafetyShield supervised = make_shield(kMeasuredSupervisor, &weak, 2.0);
+  supervised.begin_episode(1, 0.0, signals(0.0, 0.0), state(0.0));
+  supervised.observe(signals(0.0, 8.1), state(0.1, -0.3));
+  REQUIRE(supervised.supervising());
+  CHECK_FALSE(supervised.shape(action));
+  CHECK(action[0] == Approx(-2.0 * 0.1 - (-1.0 * 0.1)));
 }
 
 TEST_CASE("the authority ramp grows from start to the action scale over ramp_episodes") {
@@ -194,7 +219,7 @@ TEST_CASE("the authority ramp grows from start to the action scale over ramp_epi
       make_shield({{"authority", {{"type", "ramp"}, {"start", 0.2}, {"ramp_episodes", 4}}}});
   const std::vector<std::pair<int, double>> expected = {{1, 0.2}, {3, 0.6}, {5, 1.0}, {9, 1.0}};
   for (const auto& [episode, bound] : expected) {
-    shield.begin_episode(episode, 1.0, signals(0.0, 0.0));
+    shield.begin_episode(episode, 1.0, signals(0.0, 0.0), state(0.0));
     REQUIRE(shield.episode().authority);
     CHECK(*shield.episode().authority == Approx(bound));
     float action[1] = {-0.9f};
@@ -207,11 +232,12 @@ TEST_CASE("the relative authority bounds the RL part by kappa times the prior's 
   ProportionalPrior guiding(10.0);
   SafetyShield shield = make_shield(
       {{"authority", {{"type", "relative"}, {"kappa", 0.5}, {"epsilon", 0.05}}}}, &guiding);
-  shield.begin_episode(1, 1.0, signals(0.0, 0.0));
+  shield.begin_episode(1, 1.0, signals(0.0, 0.0), state(0.0));
   float action[1] = {0.4f};
   shield.shape(action);
-  CHECK(action[0] == Approx(0.05));    // at rest the prior's force is 0: only epsilon is left
-  shield.observe(signals(0.04, 0.0));  // prior force -0.4: bound 0.5 x 0.4 + 0.05 = 0.25
+  CHECK(action[0] == Approx(0.05));  // at rest the prior's force is 0: only epsilon is left
+  shield.observe(signals(0.04, 0.0),
+                 state(0.04));  // prior force -0.4: bound 0.5 x 0.4 + 0.05 = 0.25
   action[0] = -0.4f;
   shield.shape(action);
   CHECK(action[0] == Approx(-0.25));
@@ -219,9 +245,10 @@ TEST_CASE("the relative authority bounds the RL part by kappa times the prior's 
 
 TEST_CASE("the prediction takes over before an action that would cross the trigger") {
   const LinearOscillator plant{1.0, 0.0, 100.0};
-  SafetyShield shield = make_shield(
-      {{"limit", {{"value", 10.0}}}, {"supervisor", {{"trigger", 0.8}}}}, nullptr, 0.0, plant);
-  shield.begin_episode(1, 0.0, signals(0.0, 0.0));
+  SafetyShield shield =
+      make_shield({{"limit", {{"value", 10.0}}}, {"supervisor", {{"trigger", 0.8}}}}, nullptr, 0.0,
+                  plant.structure());
+  shield.begin_episode(1, 0.0, signals(0.0, 0.0), state(0.0));
   // At rest the response one step ahead is nearly the force over the mass.
   float action[1] = {7.5f};
   CHECK(shield.shape(action));
@@ -271,10 +298,11 @@ TEST_CASE("a scripted actor that drives the structure to the limit is stopped be
 
 TEST_CASE("a fallback switched in on an excited structure is scaled down, not jumped to") {
   const LinearOscillator plant{1.0, 0.0, 100.0};
-  SafetyShield shield = make_shield(
-      {{"limit", {{"value", 10.0}}}, {"supervisor", {{"trigger", 0.8}}}}, nullptr, 400.0, plant);
-  shield.begin_episode(1, 0.0, signals(0.0, 0.0));
-  shield.observe(signals(-0.05, 9.0));  // measured above the trigger: take over
+  SafetyShield shield =
+      make_shield({{"limit", {{"value", 10.0}}}, {"supervisor", {{"trigger", 0.8}}}}, nullptr,
+                  400.0, plant.structure());
+  shield.begin_episode(1, 0.0, signals(0.0, 0.0), state(0.0));
+  shield.observe(signals(-0.05, 9.0), state(-0.05));  // measured above the trigger: take over
   REQUIRE(shield.supervising());
   // The fallback asks for 400 x 0.05 = 20 N, predicted to add ~20 m/s² to the ~5 the spring
   // gives: only a fraction of it keeps the response below 8.

@@ -82,9 +82,6 @@ BuildingEnv::BuildingEnv(const BuildingEnvOptions& options,
   measured_state_.assign(2 * n, 0.0);
   step_.info.signals.assign(names_.size(), 0.0);
   reset_signals_.assign(names_.size(), 0.0);
-  if (options_.sensor_noise > 0.0) {
-    sensor_noise_ = std::normal_distribution<double>(0.0, options_.sensor_noise);
-  }
 }
 
 void BuildingEnv::set_observation(const BuildingObservation& observation) {
@@ -99,7 +96,11 @@ void BuildingEnv::set_observation(const BuildingObservation& observation) {
 }
 
 double BuildingEnv::sensed(double value) {
-  if (options_.sensor_noise > 0.0) value += sensor_noise_(sensor_rng_);
+  if (options_.sensor_noise > 0.0) {
+    // Box-Muller on the library-independent uniform draws: the same noise on every platform.
+    const PolarNormal normal = box_muller(1.0 - unit_draw(sensor_rng_), unit_draw(sensor_rng_));
+    value += options_.sensor_noise * normal.radius * std::cos(normal.angle);
+  }
   const double q = options_.sensor_quantization;
   return q > 0.0 ? q * std::round(value / q) : value;
 }
@@ -128,8 +129,7 @@ void BuildingEnv::observe(bool first) {
 const std::vector<float>& BuildingEnv::reset(std::optional<uint64_t> seed) {
   const uint64_t episode_seed = seed ? *seed : next_seed_;
   next_seed_ = mix_seed(episode_seed);
-  sensor_rng_.seed(mix_seed(episode_seed ^ 0x5e750a5ULL));
-  sensor_noise_.reset();
+  sensor_rng_.seed(derive_seed(episode_seed, "sensors"));
   track_ =
       GroundAccelerationTrack(ground_motion_->draw(episode_seed), ground_motion_->interpolation());
   plant_.reset();

@@ -74,8 +74,7 @@ class BuildingEnv : public Env {
   int pending_head_ = 0;
   Eigen::VectorXd force_, abs_acc_;
   std::vector<double> measured_state_, observed_values_;
-  std::mt19937_64 sensor_rng_;
-  std::normal_distribution<double> sensor_noise_;
+  std::mt19937_64 sensor_rng_;  // seeded from the episode's seed
   int step_index_ = 0;
   uint64_t next_seed_ = 0;
   Step step_;

@@ -105,6 +105,35 @@ std::vector<Actuator> read_actuators(ConfigReader& block, int floors) {
   return out;
 }
 
+// `env.force_limit`: one limit for every actuator or a list of one per actuator, for actuators
+// that give no force_limit of their own.
+void read_force_limits(ConfigReader& block, std::vector<Actuator>& actuators) {
+  if (!block.has("force_limit")) {
+    block.accept("force_limit");
+    return;
+  }
+  const size_t m = actuators.size();
+  std::vector<double> limits;
+  if (block.raw("force_limit").is_array()) {
+    limits = block.numbers("force_limit", std::nullopt, std::nullopt, Range::positive());
+    if (limits.size() != m) {
+      block.fail("force_limit", fmt::format("has {} limits for {} actuators; expected one number "
+                                            "for all or a list of {}",
+                                            limits.size(), m, m));
+    }
+  } else {
+    limits.assign(m, block.number("force_limit", std::nullopt, Range::positive()));
+  }
+  for (size_t j = 0; j < m; ++j) {
+    if (actuators[j].force_limit) {
+      block.fail("force_limit", fmt::format("env.actuators.{} has its own force_limit; give the "
+                                            "limits in one place",
+                                            j));
+    }
+    actuators[j].force_limit = limits[j];
+  }
+}
+
 std::vector<double> read_storey_heights(ConfigReader& block, int floors) {
   if (block.has("storey_heights") && block.raw("storey_heights").is_array()) {
     return block.numbers("storey_heights", std::nullopt, static_cast<size_t>(floors),
@@ -173,6 +202,7 @@ BuildingEnvOptions BuildingEnvOptions::from_config(ConfigReader& block) {
   const int n = o.floors();
   o.hysteresis = read_hysteresis(block, o.structure);
   o.actuators = read_actuators(block, n);
+  read_force_limits(block, o.actuators);
   ConfigReader sensors = block.child("sensors");
   o.sensor_noise = sensors.number("noise", 0.0, Range::non_negative());
   o.sensor_quantization = sensors.number("quantization", 0.0, Range::non_negative());

@@ -7,6 +7,13 @@ namespace guidedrl {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
+namespace {
+
+// Distinct interval lengths whose discretisation is kept.
+constexpr size_t kMaxCachedIntervals = 16;
+
+}  // namespace
+
 BuildingPlant::BuildingPlant(const BuildingEnvOptions& options)
     : options_(options), n_(options.floors()), m_(options.actuator_count()), dopri_(options.dopri) {
   const StructureModel& s = options.structure;
@@ -17,23 +24,28 @@ BuildingPlant::BuildingPlant(const BuildingEnvOptions& options)
   }
   size_ = 2 * n_ + hysteretic + lagged_;
   inverse_mass_ = s.mass.inverse();
+  // A shear chain's lumped masses: the nonlinear right-hand side divides instead of multiplying
+  // by a dense inverse.
+  diagonal_mass_ = s.mass.isDiagonal();
+  inverse_mass_diagonal_ = s.mass.diagonal().cwiseInverse();
   influence_ = options.influence();
 
-  Fx_ = MatrixXd::Zero(m_, size_);
-  Fu_ = MatrixXd::Zero(m_, m_);
+  // The applied forces F_x x + F_u command: a lagged actuator's is its state, another's the
+  // command.
+  MatrixXd Fx = MatrixXd::Zero(m_, size_), Fu = MatrixXd::Zero(m_, m_);
   for (int j = 0; j < m_; ++j) {
     if (lag_state_[j] >= 0) {
-      Fx_(j, lag_state_[j]) = 1.0;
+      Fx(j, lag_state_[j]) = 1.0;
     } else {
-      Fu_(j, j) = 1.0;
+      Fu(j, j) = 1.0;
     }
   }
   const MatrixXd force_to_acc = inverse_mass_ * influence_;  // n x m
   Ca_ = MatrixXd::Zero(n_, size_);
   Ca_.leftCols(n_) = -inverse_mass_ * s.stiffness;
   Ca_.middleCols(n_, n_) = -inverse_mass_ * s.damping;
-  Ca_ += force_to_acc * Fx_;
-  Da_ = force_to_acc * Fu_;
+  Ca_ += force_to_acc * Fx;
+  Da_ = force_to_acc * Fu;
 
   A_ = MatrixXd::Zero(size_, size_);
   A_.block(0, n_, n_, n_).setIdentity();
@@ -51,6 +63,7 @@ BuildingPlant::BuildingPlant(const BuildingEnvOptions& options)
   x_ = next_ = VectorXd::Zero(size_);
   force_ = VectorXd::Zero(m_);
   r_ = VectorXd::Zero(n_);
+  sampled_.reserve(kMaxCachedIntervals);
   if (options.integrator == BuildingEnvOptions::Integrator::kExact) sampled(options.dt);
 }
 
@@ -60,9 +73,15 @@ void BuildingPlant::reset() {
 }
 
 const SampledInputModel& BuildingPlant::sampled(double h) {
-  // Intervals come from one record's sample times, so few lengths recur; equal up to rounding.
+  // A record's sample grid and the control grid make few interval lengths when one period divides
+  // the other; otherwise the partial intervals at each step's ends all differ, and past the cache
+  // each is discretised for its own step.
   for (const Sampled& s : sampled_) {
     if (std::abs(s.h - h) <= 1e-12 * h) return s.model;
+  }
+  if (sampled_.size() >= kMaxCachedIntervals) {
+    uncached_ = SampledInputDiscretisation(A_, Bu_, Bg_, h);
+    return uncached_;
   }
   sampled_.push_back({h, SampledInputDiscretisation(A_, Bu_, Bg_, h)});
   return sampled_.back().model;
@@ -100,15 +119,23 @@ void BuildingPlant::restoring_forces(const VectorXd& x, VectorXd& r) const {
   }
 }
 
+void BuildingPlant::actuator_forces(const VectorXd& x, const VectorXd& command,
+                                    VectorXd& force) const {
+  for (int j = 0; j < m_; ++j) force[j] = lag_state_[j] < 0 ? command[j] : x[lag_state_[j]];
+}
+
 void BuildingPlant::derivative(const VectorXd& x, const VectorXd& command, double ag,
                                VectorXd& dx) const {
-  force_.noalias() = Fx_ * x;
-  force_.noalias() += Fu_ * command;
+  actuator_forces(x, command, force_);
   restoring_forces(x, r_);
   r_.noalias() += options_.structure.damping * x.segment(n_, n_);
   r_.noalias() -= influence_ * force_;
   dx.head(n_) = x.segment(n_, n_);
-  dx.segment(n_, n_).noalias() = -inverse_mass_ * r_;
+  if (diagonal_mass_) {
+    dx.segment(n_, n_) = -r_.cwiseProduct(inverse_mass_diagonal_);
+  } else {
+    dx.segment(n_, n_).noalias() = -inverse_mass_ * r_;
+  }
   dx.segment(n_, n_).array() -= ag;
   for (size_t k = 0; k < options_.hysteresis.size(); ++k) {
     const BoucWen& h = options_.hysteresis[k];
@@ -157,8 +184,7 @@ bool BuildingPlant::advance(const VectorXd& command, const GroundAccelerationTra
 }
 
 void BuildingPlant::outputs(const VectorXd& command, VectorXd& force, VectorXd& abs_acc) const {
-  force.noalias() = Fx_ * x_;
-  force.noalias() += Fu_ * command;
+  actuator_forces(x_, command, force);
   if (!options_.nonlinear()) {
     abs_acc.noalias() = Ca_ * x_;
     abs_acc.noalias() += Da_ * command;

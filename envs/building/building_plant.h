@@ -38,6 +38,8 @@ class BuildingPlant {
   };
   const SampledInputModel& sampled(double h);
   void advance_exact(const Eigen::VectorXd& command, double h, double ag0, double slope);
+  void actuator_forces(const Eigen::VectorXd& x, const Eigen::VectorXd& command,
+                       Eigen::VectorXd& force) const;
   void derivative(const Eigen::VectorXd& x, const Eigen::VectorXd& command, double ag,
                   Eigen::VectorXd& dx) const;
   // The storeys' restoring forces on the floors (K q for linear storeys).
@@ -47,11 +49,14 @@ class BuildingPlant {
   int n_, m_, lagged_, size_;
   std::vector<int> lag_state_;  // per actuator: its force's index in x, or -1 without lag
   Eigen::MatrixXd inverse_mass_, influence_;
-  // The linear plant x' = A x + Bu command + Bg a_g, its applied forces F_x x + F_u command and
-  // its absolute accelerations C_a x + D_a command.
-  Eigen::MatrixXd A_, Bu_, Fx_, Fu_, Ca_, Da_;
+  bool diagonal_mass_ = false;
+  Eigen::VectorXd inverse_mass_diagonal_;
+  // The linear plant x' = A x + Bu command + Bg a_g and its absolute accelerations
+  // C_a x + D_a command.
+  Eigen::MatrixXd A_, Bu_, Ca_, Da_;
   Eigen::VectorXd Bg_;
   std::vector<Sampled> sampled_;  // by interval length (a record finer than the control step)
+  SampledInputModel uncached_;    // an interval of a length beyond the cache
   Eigen::VectorXd x_, next_;
   mutable Eigen::VectorXd force_, r_;  // work buffers of derivative()
   VectorRk4 rk4_;

@@ -190,11 +190,14 @@ std::unique_ptr<GroundMotionSource> make_record(ConfigReader& block, Interpolati
                                                 std::optional<double> control_period) {
   const std::string path = block.path_value("path");
   auto record = path.rfind("builtin:", 0) == 0 ? read_builtin(block, path) : read_file(block, path);
-  check_sample_period(block, block.has("dt") ? "dt" : "path", record->dt, control_period);
   const RecordAdjustments adjustments = RecordAdjustments::from_config(block);
   if (!adjustments.empty()) {
     record = std::make_shared<const GroundMotionRecord>(adjustments.apply(*record, block));
   }
+  const char* period_key = adjustments.time_scale != 1.0 ? "time_scale"
+                           : block.has("dt")             ? "dt"
+                                                         : "path";
+  check_sample_period(block, period_key, record->dt, control_period);
   return std::make_unique<RecordSource>(std::move(record), interpolation);
 }
 

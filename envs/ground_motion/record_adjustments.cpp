@@ -8,6 +8,10 @@ namespace guidedrl {
 
 RecordAdjustments RecordAdjustments::from_config(ConfigReader& block) {
   RecordAdjustments r;
+  if (block.has("time_scale")) {
+    r.time_scale = block.number("time_scale", std::nullopt, Range::closed(1e-3, 1e3));
+  }
+  block.accept("time_scale");
   block.accept("window");
   block.accept("target_pga");
   block.accept("pad_to_duration");
@@ -34,16 +38,17 @@ RecordAdjustments RecordAdjustments::from_config(ConfigReader& block) {
 GroundMotionRecord RecordAdjustments::apply(const GroundMotionRecord& record,
                                             const ConfigReader& block) const {
   GroundMotionRecord out = record;
+  out.dt *= time_scale;
   if (window) {
     // Sample indices stay doubles until checked: a window far beyond the record overflows long.
     const double last_sample = static_cast<double>(record.accel.size()) - 1;
-    const double first = std::ceil(window->first / record.dt - 1e-9);
-    const double last = std::min(last_sample, std::floor(window->second / record.dt + 1e-9));
+    const double first = std::ceil(window->first / out.dt - 1e-9);
+    const double last = std::min(last_sample, std::floor(window->second / out.dt + 1e-9));
     if (last - first < 1) {
       block.fail("window",
                  fmt::format("holds fewer than 2 samples of the record \"{}\" ({} s long, "
                              "dt = {} s)",
-                             record.name, record.duration(), record.dt));
+                             record.name, out.duration(), out.dt));
     }
     out.accel.assign(record.accel.begin() + static_cast<long>(first),
                      record.accel.begin() + static_cast<long>(last) + 1);

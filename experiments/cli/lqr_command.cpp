@@ -22,6 +22,7 @@ int lqr(const std::string& config_file, const CommonOptions& common) {
   // The design and the plant's linear part do not depend on the record: a built-in one stands in,
   // so that the command needs no record file.
   Json env_json = doc.root["env"];
+  if (!env_json.contains("type")) env_json["type"] = "duffing";  // a prior alone: the paper's plant
   env_json["ground_motion"] = {{"type", "record"}, {"path", "builtin:paper_like_test"}};
   ConfigReader env_block(&env_json, "env", doc.origin);
   ConfigReader prior = doc.reader("prior");

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <stdexcept>
+
 #include "policies/control/riccati.h"
 
 namespace guidedrl {
@@ -109,6 +111,11 @@ constexpr double kBuildingForceWeight = 100.0;
 
 Eigen::MatrixXd read_influence(const PriorContext& context) {
   const int n = context.state_dim / 2, m = context.force_dim;
+  if (context.force_influence.size() != static_cast<size_t>(n) * m) {
+    throw std::invalid_argument(fmt::format(
+        "PriorContext: force_influence holds {} values for {} degrees of freedom x {} forces",
+        context.force_influence.size(), n, m));
+  }
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   return Eigen::Map<const RowMajor>(context.force_influence.data(), n, m);
 }
