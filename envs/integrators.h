@@ -38,19 +38,22 @@ class VectorRk4 {
   // `substeps` equal steps of y' = f(t, y) over [t0, t1]; f(t, y, dy) writes dy.
   template <class Rhs>
   void integrate(const Rhs& f, double t0, double t1, int substeps, Eigen::VectorXd& y) {
-    k1_.resize(y.size()), k2_.resize(y.size()), k3_.resize(y.size()), k4_.resize(y.size());
-    tmp_.resize(y.size());
+    const Eigen::Index n = y.size();
+    k1_.resize(n), k2_.resize(n), k3_.resize(n), k4_.resize(n), tmp_.resize(n);
     const double h = (t1 - t0) / substeps;
+    // Plain loops, as in rk4_step: on a few entries Eigen's expressions cost more than the sums.
     for (int s = 0; s < substeps; ++s) {
       const double t = t0 + s * h;
       f(t, y, k1_);
-      tmp_ = y + 0.5 * h * k1_;
+      for (Eigen::Index i = 0; i < n; ++i) tmp_[i] = y[i] + 0.5 * h * k1_[i];
       f(t + 0.5 * h, tmp_, k2_);
-      tmp_ = y + 0.5 * h * k2_;
+      for (Eigen::Index i = 0; i < n; ++i) tmp_[i] = y[i] + 0.5 * h * k2_[i];
       f(t + 0.5 * h, tmp_, k3_);
-      tmp_ = y + h * k3_;
+      for (Eigen::Index i = 0; i < n; ++i) tmp_[i] = y[i] + h * k3_[i];
       f(t + h, tmp_, k4_);
-      y += h / 6.0 * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+      for (Eigen::Index i = 0; i < n; ++i) {
+        y[i] += h / 6.0 * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
+      }
     }
   }
 

@@ -126,17 +126,27 @@ void BuildingPlant::actuator_forces(const VectorXd& x, const VectorXd& command,
 
 void BuildingPlant::derivative(const VectorXd& x, const VectorXd& command, double ag,
                                VectorXd& dx) const {
+  // Plain loops: the vectors are a few entries long, where Eigen's per-expression overhead would
+  // be most of the work of an RK4 stage.
   actuator_forces(x, command, force_);
   restoring_forces(x, r_);
-  r_.noalias() += options_.structure.damping * x.segment(n_, n_);
-  r_.noalias() -= influence_ * force_;
-  dx.head(n_) = x.segment(n_, n_);
-  if (diagonal_mass_) {
-    dx.segment(n_, n_) = -r_.cwiseProduct(inverse_mass_diagonal_);
-  } else {
-    dx.segment(n_, n_).noalias() = -inverse_mass_ * r_;
+  const MatrixXd& C = options_.structure.damping;
+  for (int i = 0; i < n_; ++i) {
+    double r = r_[i];
+    for (int k = 0; k < n_; ++k) r += C(i, k) * x[n_ + k];
+    for (int j = 0; j < m_; ++j) r -= influence_(i, j) * force_[j];
+    r_[i] = r;
   }
-  dx.segment(n_, n_).array() -= ag;
+  for (int i = 0; i < n_; ++i) {
+    dx[i] = x[n_ + i];
+    double acceleration = 0.0;
+    if (diagonal_mass_) {
+      acceleration = -r_[i] * inverse_mass_diagonal_[i];
+    } else {
+      for (int k = 0; k < n_; ++k) acceleration -= inverse_mass_(i, k) * r_[k];
+    }
+    dx[n_ + i] = acceleration - ag;
+  }
   for (size_t k = 0; k < options_.hysteresis.size(); ++k) {
     const BoucWen& h = options_.hysteresis[k];
     const double rate = x[n_ + k] - (k > 0 ? x[n_ + k - 1] : 0.0);
