@@ -80,6 +80,20 @@ StructureModel read_matrix_structure(ConfigReader& block) {
   if (model.mass.llt().info() != Eigen::Success) {
     file.fail("mass", "is not positive definite; expected a symmetric positive definite matrix");
   }
+  // A structure at rest stores energy in every deformation and loses it in every motion.
+  if (model.stiffness.llt().info() != Eigen::Success) {
+    file.fail("stiffness",
+              "is not positive definite; expected a symmetric positive definite matrix");
+  }
+  const double smallest_damping =
+      Eigen::SelfAdjointEigenSolver<MatrixXd>(model.damping, Eigen::EigenvaluesOnly)
+          .eigenvalues()
+          .minCoeff();
+  if (smallest_damping < -kSymmetryTolerance * model.damping.cwiseAbs().maxCoeff()) {
+    file.fail("damping", fmt::format("has the eigenvalue {:.3g} < 0; expected a symmetric positive "
+                                     "semidefinite matrix",
+                                     smallest_damping));
+  }
   model.mass_in_kg = file.string("mass_unit", "kg", {"kg", "unknown"}) == "kg";
   return model;
 }

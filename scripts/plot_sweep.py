@@ -3,7 +3,9 @@
 metrics_vs_<axis>.png  each table metric against every numeric axis, mean ± std over seeds;
 training_peak.png      training peak acceleration per episode, one band per group (run sweeps);
 mismatch.png           for assumed-model sweeps: safety and performance against the assumed model's
-                       natural-frequency and damping-ratio error, destabilising models marked.
+                       natural-frequency and damping-ratio error, destabilising models marked;
+draws_<path>.png       for random axes: each table metric against every drawn value, one colour
+                       per group (e.g. a building's model scale factors).
 
 usage: /usr/bin/python3 scripts/plot_sweep.py SWEEP_DIR
 """
@@ -84,6 +86,33 @@ def plot_against_axes(rows, spec, metrics, out_dir):
             axes[0][0].legend(fontsize=7)
         fig.suptitle("mean ± std over seeds", fontsize=9)
         written.append(save(fig, out_dir, f"metrics_vs_{path}.png"))
+    return written
+
+
+def plot_random_draws(rows, spec, metrics, out_dir):
+    written = []
+    for axis in spec["axes"]:
+        if not axis["random"]:
+            continue
+        others = [p for p in spec["group_by"] if p not in axis["paths"]]
+        groups = OrderedDict()
+        for r in rows:
+            groups.setdefault(tuple(r[p] for p in others), []).append(r)
+        for path in axis["paths"]:
+            fig, axes = plt.subplots(1, len(metrics), figsize=(3.6 * len(metrics), 3.4),
+                                     squeeze=False)
+            for ax, metric in zip(axes[0], metrics):
+                for key, members in groups.items():
+                    points = [(number(r[path]), number(r.get(metric))) for r in members]
+                    points = [(x, y) for x, y in points if x is not None and y is not None]
+                    ax.scatter([x for x, _ in points], [y for _, y in points], s=6, alpha=0.6,
+                               label=label_of(others, key))
+                ax.set_xlabel(path, fontsize=8)
+                ax.set_title(metric, fontsize=8)
+                ax.grid(alpha=0.3)
+            if len(groups) > 1:
+                axes[0][0].legend(fontsize=7)
+            written.append(save(fig, out_dir, f"draws_{path}.png"))
     return written
 
 
@@ -185,6 +214,7 @@ def main():
     out_dir = os.path.join(args.sweep, "plots")
     os.makedirs(out_dir, exist_ok=True)
     written = plot_against_axes(rows, spec, metrics, out_dir) if metrics else []
+    written += plot_random_draws(rows, spec, metrics, out_dir) if metrics else []
     if spec["command"] == "run":
         written += plot_training_peaks(args.sweep, rows, spec, out_dir)
     written += plot_mismatch(rows, spec, out_dir)

@@ -98,7 +98,9 @@ void BuildingEnv::set_observation(const BuildingObservation& observation) {
 double BuildingEnv::sensed(double value) {
   if (options_.sensor_noise > 0.0) {
     // Box-Muller on the library-independent uniform draws: the same noise on every platform.
-    const PolarNormal normal = box_muller(1.0 - unit_draw(sensor_rng_), unit_draw(sensor_rng_));
+    const double u1 = 1.0 - unit_draw(sensor_rng_);  // in (0, 1]: log(u1) is finite
+    const double u2 = unit_draw(sensor_rng_);
+    const PolarNormal normal = box_muller(u1, u2);
     value += options_.sensor_noise * normal.radius * std::cos(normal.angle);
   }
   const double q = options_.sensor_quantization;
