@@ -14,6 +14,15 @@ const std::vector<std::string>& required_signals() {
   return names;
 }
 
+std::vector<int> numbered_signals(const std::vector<std::string>& names, const std::string& base) {
+  std::vector<int> out;
+  for (int k = 1;; ++k) {
+    const auto it = std::find(names.begin(), names.end(), base + "." + std::to_string(k));
+    if (it == names.end()) return out;
+    out.push_back(static_cast<int>(it - names.begin()));
+  }
+}
+
 double read_control_period(ConfigReader& block, std::optional<double> fallback) {
   constexpr double kMaxControlPeriod = 1e3;
   const double dt = block.number("dt", fallback, Range::positive());

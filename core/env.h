@@ -82,6 +82,10 @@ const std::vector<std::string>& required_signals();
 int signal_index(const std::vector<std::string>& names, const std::string& name,
                  const std::string& where);
 
+// The positions of "base.1", "base.2", ... in `names`, up to the first that is missing (a
+// building's per-floor or per-actuator signals; empty for an env without them).
+std::vector<int> numbered_signals(const std::vector<std::string>& names, const std::string& base);
+
 // Reads a control period (env.dt): > 0 and at most 1000 s, as a period beyond it controls no
 // structure and the work of a control step grows with its length.
 double read_control_period(ConfigReader& block, std::optional<double> fallback);

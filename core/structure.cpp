@@ -7,6 +7,7 @@
 
 #include "core/builtin_structures.h"
 #include "core/error.h"
+#include "core/row_major.h"
 
 namespace guidedrl {
 
@@ -15,19 +16,15 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
+// Floors a structure may have: the largest benchmark building has 76, and a step of the exact
+// discretisation costs (2n)² operations.
+constexpr int kMaxFloors = 500;
+
 // Symmetry up to the rounding of matrices written with 16 significant digits.
 constexpr double kSymmetryTolerance = 1e-9;
 
-MatrixXd to_matrix(const std::vector<std::vector<double>>& rows) {
-  MatrixXd M(rows.size(), rows.front().size());
-  for (size_t i = 0; i < rows.size(); ++i) {
-    for (size_t j = 0; j < rows[i].size(); ++j) M(i, j) = rows[i][j];
-  }
-  return M;
-}
-
 MatrixXd read_square_symmetric(ConfigReader& file, const std::string& key) {
-  const MatrixXd M = to_matrix(file.matrix(key));
+  const MatrixXd M = from_rows(file.matrix(key));
   if (M.rows() != M.cols()) {
     file.fail(key, fmt::format("is {}x{}; expected a square matrix", M.rows(), M.cols()));
   }
@@ -276,6 +273,12 @@ StructureModel read_structure(ConfigReader& block) {
                "(a shear chain)");
   }
   StructureModel model = block.has("path") ? read_matrix_structure(block) : read_shear_chain(block);
+  if (model.floors() > kMaxFloors) {
+    block.fail(block.has("path") ? "path" : "storeys",
+               fmt::format("has {} floors; at most {} are accepted (the largest benchmark "
+                           "building has 76)",
+                           model.floors(), kMaxFloors));
+  }
   apply_scale(block, model);
   block.done();
   return model;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 
+#include "core/row_major.h"
 #include "policies/control/lqr_prior.h"
 #include "policies/control/riccati.h"
 
@@ -13,13 +14,9 @@ Json true_closed_loop(const Env& env, const Prior& prior) {
   if (!model || gain.size() != static_cast<size_t>(model->force_dim * model->state_dim)) {
     return nullptr;
   }
-  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  const Eigen::MatrixXd A =
-      Eigen::Map<const RowMajor>(model->A.data(), model->state_dim, model->state_dim);
-  const Eigen::MatrixXd B =
-      Eigen::Map<const RowMajor>(model->B.data(), model->state_dim, model->force_dim);
-  const Eigen::MatrixXd K =
-      Eigen::Map<const RowMajor>(gain.data(), model->force_dim, model->state_dim);
+  const Eigen::MatrixXd A = from_row_major(model->A, model->state_dim, model->state_dim);
+  const Eigen::MatrixXd B = from_row_major(model->B, model->state_dim, model->force_dim);
+  const Eigen::MatrixXd K = from_row_major(gain, model->force_dim, model->state_dim);
   const DiscreteTimeModel sampled = ZeroOrderHoldDiscretisation(A, B, model->control_period);
   const Eigen::VectorXcd eigenvalues = sorted_eigenvalues(sampled.A - sampled.B * K);
   const double radius = eigenvalues.cwiseAbs().maxCoeff();

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "core/env.h"
 #include "experiments/csv_text.h"
 
@@ -21,6 +23,14 @@ std::string Timeseries::to_csv(const std::vector<std::string>& columns) const {
     out += '\n';
   }
   return out;
+}
+
+std::vector<std::string> with_env_signals(std::vector<std::string> columns, const Env& env) {
+  const std::vector<std::string>& shared = required_signals();
+  for (const std::string& name : env.signal_names()) {
+    if (std::find(shared.begin(), shared.end(), name) == shared.end()) columns.push_back(name);
+  }
+  return columns;
 }
 
 ActionFunction zero_action() {

@@ -30,6 +30,10 @@ struct EpisodeResult {
 // Chooses the RL part of the action from an observation.
 using ActionFunction = std::function<void(const std::vector<float>& observation, float* action)>;
 
+// `columns`, then the env's signals beyond the ones every env reports (required_signals(): a
+// building's floors and actuators), for time series that show the whole structure.
+std::vector<std::string> with_env_signals(std::vector<std::string> columns, const Env& env);
+
 // The zero action: the env's prior alone (uncontrolled with a zero prior).
 ActionFunction zero_action();
 

@@ -59,7 +59,8 @@ Json RecordEvaluator::evaluate(Agent& agent, uint64_t seed, const std::string& d
       run_episode(*policy_env_.env, seed, deterministic_policy(agent), &series);
   Json metrics = metrics_of(policy);
   metrics["record"] = policy.episode_info;
-  write_file_atomic(directory + "/timeseries.csv", series.to_csv(required_signals()));
+  const std::vector<std::string> columns = with_env_signals(required_signals(), *policy_env_.env);
+  write_file_atomic(directory + "/timeseries.csv", series.to_csv(columns));
 
   const auto baseline = [&](const std::string& name, ControlledEnv& controlled) {
     const EpisodeResult result = run_episode(*controlled.env, seed, zero_action(), &series);
@@ -67,8 +68,7 @@ Json RecordEvaluator::evaluate(Agent& agent, uint64_t seed, const std::string& d
     if (controlled.prior && !controlled.prior->is_zero()) {
       metrics[name]["prior"] = controlled.prior->describe();
     }
-    write_file_atomic(directory + "/timeseries_" + name + ".csv",
-                      series.to_csv(required_signals()));
+    write_file_atomic(directory + "/timeseries_" + name + ".csv", series.to_csv(columns));
   };
   baseline("uncontrolled", uncontrolled_env_);
   if (prior_env_) baseline("prior", *prior_env_);

@@ -1,7 +1,5 @@
 #include "experiments/response_metrics.h"
 
-#include <fmt/format.h>
-
 #include <algorithm>
 #include <cmath>
 
@@ -10,16 +8,6 @@
 namespace guidedrl {
 
 namespace {
-
-// The indices of name.1, name.2, ... among `names` (empty when the env has none).
-std::vector<int> numbered(const std::vector<std::string>& names, const std::string& name) {
-  std::vector<int> out;
-  for (int k = 1;; ++k) {
-    const auto it = std::find(names.begin(), names.end(), fmt::format("{}.{}", name, k));
-    if (it == names.end()) return out;
-    out.push_back(static_cast<int>(it - names.begin()));
-  }
-}
 
 Json criterion(double value) { return {{"value", value}, {"normalized", nullptr}}; }
 
@@ -116,11 +104,11 @@ ResponseAccumulator::ResponseAccumulator(const std::vector<std::string>& signal_
       velocity_{signal_index(signal_names, "v", "response metrics")},
       acceleration_{signal_index(signal_names, "abs_acc", "response metrics")},
       force_{signal_index(signal_names, "force", "response metrics")} {
-  const std::vector<int> floors = numbered(signal_names, "abs_acc");
+  const std::vector<int> floors = numbered_signals(signal_names, "abs_acc");
   if (floors.empty()) return;
   const auto family = [&](const std::string& name, const std::vector<double>& scales) {
     Family f;
-    const std::vector<int> indices = numbered(signal_names, name);
+    const std::vector<int> indices = numbered_signals(signal_names, name);
     for (const int index : indices) f.channels.push_back(Channel{index});
     f.scales = scales.empty() ? std::vector<double>(indices.size(), 1.0) : scales;
     return f;

@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
+#include "core/row_major.h"
 #include "policies/control/lqr_prior.h"
 
 namespace guidedrl {
@@ -56,6 +59,14 @@ std::unique_ptr<SafetyShield> build_safety_shield(ConfigDocument& doc, const Env
   if (!doc.root.contains("safety") || doc.root["safety"].is_null()) return nullptr;
   ConfigReader safety = doc.reader("safety");
   SafetyOptions options = SafetyOptions::from_config(safety);
+  const std::vector<std::string>& names = env.signal_names();
+  for (const std::string& name : options.response_signals(names)) {
+    if (std::find(names.begin(), names.end(), name) != names.end()) continue;
+    ConfigReader limit = safety.child("limit");
+    limit.fail("response", fmt::format("watches the signal \"{}\", which this env does not "
+                                       "report (\"drift\" watches a building's storeys)",
+                                       name));
+  }
 
   SafetyShield::Plant plant;
   plant.control_period = env.prior_context().control_period;
@@ -68,12 +79,13 @@ std::unique_ptr<SafetyShield> build_safety_shield(ConfigDocument& doc, const Env
     plant.fallback = build_fallback(supervisor, doc.root["prior"], context);
     if (options.supervisor->predict) {
       plant.prediction_model = read_prediction_model(supervisor, context);
-      using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-      plant.influence = Eigen::Map<const RowMajor>(context.force_influence.data(),
-                                                   context.state_dim / 2, context.force_dim);
+      plant.influence =
+          from_row_major(context.force_influence, context.state_dim / 2, context.force_dim);
     }
   }
-  const Json& agent = doc.root["agent"];
+  // A simulate config may have no agent: the RL part is then zero, within any range.
+  const Json agent = doc.root.contains("agent") && doc.root["agent"].is_object() ? doc.root["agent"]
+                                                                                 : Json::object();
   const bool ramp =
       options.authority && options.authority->kind == SafetyOptions::Authority::Kind::kRamp;
   if (ramp && !agent.contains("action_scale")) {

@@ -1,7 +1,5 @@
 #include "experiments/simulation.h"
 
-#include <algorithm>
-
 #include "core/files.h"
 #include "experiments/closed_loop.h"
 #include "experiments/env_setup.h"
@@ -15,16 +13,6 @@ namespace {
 
 const std::vector<std::string> kTimeseriesColumns = {"time",    "x",          "v",
                                                      "abs_acc", "ground_acc", "force"};
-
-// The columns every env shares, then the env's own signals (a building's floors and actuators).
-std::vector<std::string> timeseries_columns(const Env& env) {
-  std::vector<std::string> columns = kTimeseriesColumns;
-  const std::vector<std::string>& shared = required_signals();
-  for (const std::string& name : env.signal_names()) {
-    if (std::find(shared.begin(), shared.end(), name) == shared.end()) columns.push_back(name);
-  }
-  return columns;
-}
 
 }  // namespace
 
@@ -64,7 +52,7 @@ SimulationOutcome simulate_config(ConfigDocument doc, const std::string& out,
 
   write_json_atomic(staged.path() + "/config.json", resolved_config(doc));
   if (write_timeseries) {
-    const std::vector<std::string> columns = timeseries_columns(*controlled.env);
+    const std::vector<std::string> columns = with_env_signals(kTimeseriesColumns, *controlled.env);
     write_file_atomic(staged.path() + "/timeseries.csv", controlled_series.to_csv(columns));
     write_file_atomic(staged.path() + "/timeseries_uncontrolled.csv",
                       uncontrolled_series.to_csv(columns));

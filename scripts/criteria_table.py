@@ -7,6 +7,7 @@ the uncontrolled building); then the LQR (alpha = 1) and the prior alone on the 
 usage: /usr/bin/python3 scripts/criteria_table.py SWEEP_DIR [--record NAME]
 """
 import argparse
+import csv
 import math
 import os
 import sys
@@ -46,12 +47,14 @@ def main():
     if not os.path.isfile(index):
         sys.exit(f"criteria_table.py: {args.sweep}: no index.csv (not a sweep directory)")
     groups = OrderedDict()
-    for row in read_csv(index):
-        summary_file = os.path.join(args.sweep, "runs", row["id"], "summary.json")
-        if os.path.isfile(summary_file):
-            groups.setdefault(row.get("name", ""), []).append(
-                (read_json(summary_file), read_csv(os.path.join(args.sweep, "runs", row["id"],
-                                                                "progress.csv"))))
+    with open(index, newline="") as f:
+        points = list(csv.DictReader(f))
+    for point in points:
+        run = os.path.join(args.sweep, "runs", point["id"])
+        if os.path.isfile(os.path.join(run, "summary.json")):
+            groups.setdefault(point.get("name", ""), []).append(
+                (read_json(os.path.join(run, "summary.json")),
+                 read_csv(os.path.join(run, "progress.csv"))))
     if not groups:
         sys.exit(f"criteria_table.py: {args.sweep}: no finished run")
     first = next(iter(groups.values()))[0][0]
@@ -62,9 +65,9 @@ def main():
     print("|" + "---|" * len(header))
     for name, runs in groups.items():
         tests = [s["test"][record] for s, _ in runs]
-        uncontrolled = max(float(p["uncontrolled_peak_abs_acceleration"]) for _, ps in runs
-                           for p in ps)
-        episodes = sum(len(ps) for _, ps in runs)
+        uncontrolled = max(v for _, progress in runs
+                           for v in progress["uncontrolled_peak_abs_acceleration"])
+        episodes = sum(len(progress["episode"]) for _, progress in runs)
         over = sum(s["training"]["episodes_exceeding_uncontrolled_peak"] for s, _ in runs)
         peak = mean_std([s["training"]["max_train_peak_abs_acceleration"] for s, _ in runs])
         cells = [name, str(len(runs)), f"{peak} ({uncontrolled:.3g})", f"{over} of {episodes}",

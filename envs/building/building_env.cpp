@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "core/row_major.h"
 #include "core/seeding.h"
 
 namespace guidedrl {
@@ -62,37 +63,44 @@ std::vector<std::string> BuildingEnv::names_for(const BuildingEnvOptions& option
   return names;
 }
 
-BuildingEnv::BuildingEnv(const BuildingEnvOptions& options,
+namespace {
+
+std::vector<int> observed_indices(const BuildingObservation& observation,
+                                  const std::vector<std::string>& names) {
+  std::vector<int> indices;
+  for (const std::string& name : observation.signals) {
+    indices.push_back(signal_index(names, name, "env.observation.signals"));
+  }
+  return indices;
+}
+
+}  // namespace
+
+BuildingEnv::BuildingEnv(const BuildingEnvOptions& options, const BuildingObservation& observation,
                          std::unique_ptr<GroundMotionSource> ground_motion,
                          std::shared_ptr<const Prior> prior)
     : options_(options),
       ground_motion_(std::move(ground_motion)),
       controller_(std::move(prior), std::nullopt),
       plant_(options_),
-      names_(names_for(options_)) {
+      names_(names_for(options_)),
+      observed_(observed_indices(observation, names_)),
+      history_(static_cast<int>(observed_.size()), observation.history) {
   const int n = options_.floors(), m = options_.actuator_count();
   floor_masses_ = options_.structure.mass.colwise().sum();
   influence_ = options_.influence();
   rl_ = prior_now_ = prior_applied_ = command_ = applied_ = force_ = VectorXd::Zero(m);
   abs_acc_ = VectorXd::Zero(n);
   int longest_delay = 0;
-  for (const Actuator& a : options_.actuators)
+  for (const Actuator& a : options_.actuators) {
     longest_delay = std::max(longest_delay, a.delay_steps);
+  }
   pending_.assign(longest_delay + 1, VectorXd::Zero(m));
   measured_state_.assign(2 * n, 0.0);
+  observed_values_.assign(observed_.size(), 0.0);
+  step_.observation.assign(history_.size(), 0.0f);
   step_.info.signals.assign(names_.size(), 0.0);
   reset_signals_.assign(names_.size(), 0.0);
-}
-
-void BuildingEnv::set_observation(const BuildingObservation& observation) {
-  observed_.clear();
-  for (const std::string& name : observation.signals) {
-    observed_.push_back(signal_index(names_, name, "env.observation.signals"));
-  }
-  observed_values_.assign(observed_.size(), 0.0);
-  history_ =
-      std::make_unique<ObservationHistory>(static_cast<int>(observed_.size()), observation.history);
-  step_.observation.assign(history_->size(), 0.0f);
 }
 
 double BuildingEnv::sensed(double value) {
@@ -121,11 +129,11 @@ void BuildingEnv::observe(bool first) {
     observed_values_[i] = sensed(value);
   }
   if (first) {
-    history_->reset(observed_values_.data());
+    history_.reset(observed_values_.data());
   } else {
-    history_->push(observed_values_.data());
+    history_.push(observed_values_.data());
   }
-  history_->write(step_.observation.data());
+  history_.write(step_.observation.data());
 }
 
 const std::vector<float>& BuildingEnv::reset(std::optional<uint64_t> seed) {
@@ -144,10 +152,14 @@ const std::vector<float>& BuildingEnv::reset(std::optional<uint64_t> seed) {
   prior_applied_ = prior_now_;
   std::fill(reset_signals_.begin(), reset_signals_.end(), 0.0);
   write_signals(0.0, reset_signals_);
-  // The prior's force at rest is what the first step adds; at reset nothing is applied yet.
+  // The force each actuator applies at the start of the first step: the prior's force at rest,
+  // unless the actuator lags or delays it (it then starts from zero).
   const Layout l = layout_of(options_);
-  for (int j = 0; j < l.m; ++j) reset_signals_[l.force(j)] = prior_now_[j];
-  reset_signals_[kForce] = prior_now_[0];
+  for (int j = 0; j < l.m; ++j) {
+    const Actuator& a = options_.actuators[j];
+    reset_signals_[l.force(j)] = a.lag > 0.0 || a.delay_steps > 0 ? 0.0 : prior_now_[j];
+  }
+  reset_signals_[kForce] = reset_signals_[l.force(0)];
   observe(true);
   step_.reward = 0.0;
   step_.terminated = step_.truncated = false;
@@ -215,7 +227,7 @@ std::optional<std::string> BuildingEnv::divergence(double t) const {
     return std::nullopt;
   }
   return fmt::format(
-      "divergence: |roof displacement| = {:.6g} m exceeds env.divergence_bound = {} at t = {} s "
+      "divergence: |roof displacement| = {:.6g} m exceeds env.divergence_bound = {:g} at t = {} s "
       "(step {})",
       std::abs(roof), options_.divergence_bound, t, step_index_);
 }
@@ -275,11 +287,8 @@ std::optional<LinearModel> BuildingEnv::linearization() const {
   LinearModel model;
   model.state_dim = static_cast<int>(A.rows());
   model.force_dim = static_cast<int>(B.cols());
-  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  model.A.resize(A.size());
-  model.B.resize(B.size());
-  Eigen::Map<RowMajor>(model.A.data(), A.rows(), A.cols()) = A;
-  Eigen::Map<RowMajor>(model.B.data(), B.rows(), B.cols()) = B;
+  model.A = to_row_major(A);
+  model.B = to_row_major(B);
   model.control_period = options_.dt;
   return model;
 }
@@ -291,11 +300,10 @@ std::unique_ptr<Env> create(ConfigReader& block, const PriorFactory& prior_facto
   ConfigReader motion = block.child("ground_motion", false);
   auto source = make_ground_motion(motion, options.dt);
   std::shared_ptr<const Prior> prior = prior_factory(options.prior_context());
-  auto env = std::make_unique<BuildingEnv>(options, std::move(source), prior);
   const bool guided = prior && !prior->is_zero();
-  env->set_observation(
-      BuildingObservation::from_config(block, options, guided, env->signal_names()));
-  return env;
+  const BuildingObservation observation =
+      BuildingObservation::from_config(block, options, guided, BuildingEnv::names_for(options));
+  return std::make_unique<BuildingEnv>(options, observation, std::move(source), prior);
 }
 
 }  // namespace

@@ -22,19 +22,22 @@ namespace guidedrl {
 // force_prior.j (commanded parts) and stroke.j (the drift across it, influenceᵀ q).
 class BuildingEnv : public Env {
  public:
-  BuildingEnv(const BuildingEnvOptions& options, std::unique_ptr<GroundMotionSource> ground_motion,
+  // The observation's signals are among names_for(options).
+  BuildingEnv(const BuildingEnvOptions& options, const BuildingObservation& observation,
+              std::unique_ptr<GroundMotionSource> ground_motion,
               std::shared_ptr<const Prior> prior);
+  // The plant refers to options_: the env stays where it was built.
+  BuildingEnv(const BuildingEnv&) = delete;
+  BuildingEnv& operator=(const BuildingEnv&) = delete;
 
   // The signal names of a building with these options (fixed before the env exists, so that the
   // observation can be checked against them).
   static std::vector<std::string> names_for(const BuildingEnvOptions& options);
-  // Chooses the observed signals (among names_for()).
-  void set_observation(const BuildingObservation& observation);
 
   const std::vector<float>& reset(std::optional<uint64_t> seed) override;
   const Step& step(const float* action) override;
 
-  int observation_dim() const override { return history_ ? history_->size() : 0; }
+  int observation_dim() const override { return history_.size(); }
   int action_dim() const override { return options_.actuator_count(); }
   int max_episode_steps() const override { return options_.steps; }
   const std::vector<std::string>& signal_names() const override { return names_; }
@@ -63,7 +66,7 @@ class BuildingEnv : public Env {
   GroundAccelerationTrack track_;
   std::vector<std::string> names_;
   std::vector<int> observed_;  // signal index of each observed signal
-  std::unique_ptr<ObservationHistory> history_;
+  ObservationHistory history_;
 
   Eigen::RowVectorXd floor_masses_;  // 1ᵀ M
   Eigen::MatrixXd influence_;

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "core/env.h"
+#include "core/row_major.h"
 
 namespace guidedrl {
 
@@ -23,7 +24,11 @@ BoucWen read_bouc_wen(ConfigReader& block) {
   h.alpha = block.number("alpha", std::nullopt, Range::closed(0.0, 1.0));
   h.A = block.number("A", std::nullopt, Range::positive());
   h.beta = block.number("beta", std::nullopt, Range::non_negative());
-  h.gamma = block.number("gamma", std::nullopt, Range::at_least(-h.beta));
+  h.gamma = block.number("gamma");
+  if (h.beta + h.gamma < 0.0) {
+    block.fail("gamma", fmt::format("with beta = {} leaves z unbounded; expected beta + gamma >= 0",
+                                    h.beta));
+  }
   h.n = block.number("n", std::nullopt, Range::at_least(1.0));
   block.done();
   return h;
@@ -41,7 +46,16 @@ std::vector<BoucWen> read_hysteresis(ConfigReader& block, const StructureModel& 
                "{\"storeys\": [...]} or remove the hysteresis block");
   }
   const int n = structure.floors();
-  if (block.raw("hysteresis").is_object()) {
+  const Json& hysteresis = block.raw("hysteresis");
+  const bool list_of_blocks =
+      hysteresis.is_array() && std::all_of(hysteresis.begin(), hysteresis.end(),
+                                           [](const Json& b) { return b.is_object(); });
+  if (!hysteresis.is_object() && !list_of_blocks) {
+    block.fail("hysteresis",
+               "expected one Bouc-Wen block for every storey, {\"type\": "
+               "\"bouc_wen\", ...}, or a list of one block per storey");
+  }
+  if (hysteresis.is_object()) {
     ConfigReader one = block.child("hysteresis");
     return std::vector<BoucWen>(n, read_bouc_wen(one));
   }
@@ -95,6 +109,11 @@ std::vector<Actuator> read_actuators(ConfigReader& block, int floors) {
     block.fail("actuators",
                "expected a list of actuators, each an influence vector or "
                "{\"influence\": [...], \"force_limit\"?, \"lag\"?, \"delay_steps\"?}");
+  }
+  if (std::any_of(list.begin(), list.end(), [](const Json& item) { return item.is_number(); })) {
+    block.fail("actuators",
+               "is a list of numbers; each actuator is an influence vector or an "
+               "object: one tendon at floor 1 of three is [[1, 0, 0]]");
   }
   // A bare influence vector is the object form without its options.
   for (Json& item : list) {
@@ -188,10 +207,7 @@ PriorContext BuildingEnvOptions::prior_context() const {
   context.state_dim = 2 * floors();
   context.force_dim = actuator_count();
   context.control_period = dt;
-  const MatrixXd B = influence();
-  context.force_influence.assign(B.size(), 0.0);
-  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-      context.force_influence.data(), B.rows(), B.cols()) = B;
+  context.force_influence = to_row_major(influence());
   return context;
 }
 

@@ -36,8 +36,8 @@ double measure(Env& env, double seconds) {
       for (float& a : action) a = 0.1f * static_cast<float>(k % 7) - 0.3f;
       const Step& step = env.step(action.data());
       checksum += step.observation[0] + step.info.cost;
-      if (step.terminated) break;
       ++steps;
+      if (step.terminated) break;
     }
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     if (elapsed >= seconds) return checksum == 12345.678 ? 0.0 : steps / elapsed;
@@ -90,12 +90,18 @@ GUIDEDRL_REGISTER_COMMAND(
       auto substeps = std::make_shared<int>(4);
       auto config = std::make_shared<std::string>();
       app.add_option("--seconds", *seconds, "measuring time per env")->check(positive_up_to(3600));
-      app.add_option("--substeps", *substeps, "RK4 substeps per control step (paper's plant)")
-          ->check(integer_in(1, 1000));
+      CLI::Option* substeps_flag =
+          app.add_option("--substeps", *substeps, "RK4 substeps per control step (paper's plant)")
+              ->check(integer_in(1, 1000));
       app.add_option("--config", *config, "time this config's env (with its prior)");
-      return [seconds, substeps, config, &common] {
+      return [seconds, substeps, config, substeps_flag, &common] {
         if (config->empty() && !common.overrides.empty()) {
           throw InputError("--set: bench env takes --set only with --config");
+        }
+        if (!config->empty() && substeps_flag->count() > 0) {
+          throw InputError(
+              "--substeps: applies to the paper's plant; with --config set "
+              "env.integrator.substeps with --set");
         }
         return config->empty() ? bench_paper_env(*seconds, *substeps)
                                : bench_config(*config, common, *seconds);

@@ -41,8 +41,10 @@ int evaluate_run(const EvalArguments& args, const CommonOptions& common) {
 
   EvalRecord record;
   Json ground_motion = {{"type", "record"}, {"path", args.record}};
-  ground_motion["interpolation"] =
-      doc.root["env"]["ground_motion"].value("interpolation", std::string("linear"));
+  // The record is played as the run played its own: interpolated alike, in the structure's time.
+  const Json& run_motion = doc.root["env"]["ground_motion"];
+  ground_motion["interpolation"] = run_motion.value("interpolation", std::string("linear"));
+  if (run_motion.contains("time_scale")) ground_motion["time_scale"] = run_motion["time_scale"];
   record.ground_motion = ground_motion;
   record.name = args.record;
   // The record and its length come from the flags, so errors in them name the flags.

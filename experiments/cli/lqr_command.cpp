@@ -2,6 +2,7 @@
 // u = -α K [q; q'] does to the true plant of the config's env (linearised at rest), as JSON.
 #include <cstdio>
 
+#include "core/row_major.h"
 #include "experiments/cli/command.h"
 #include "experiments/env_setup.h"
 #include "experiments/run_metadata.h"
@@ -10,8 +11,6 @@
 namespace guidedrl {
 
 namespace {
-
-using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 int lqr(const std::string& config_file, const CommonOptions& common) {
   ConfigDocument doc = load_with_overrides(config_file, common);
@@ -38,10 +37,8 @@ int lqr(const std::string& config_file, const CommonOptions& common) {
   const std::optional<LinearModel> plant = env->linearization();
   Json out = describe_lqr_design(*options, *design);
   if (plant) {
-    const Eigen::MatrixXd A =
-        Eigen::Map<const RowMajor>(plant->A.data(), plant->state_dim, plant->state_dim);
-    const Eigen::MatrixXd B =
-        Eigen::Map<const RowMajor>(plant->B.data(), plant->state_dim, plant->force_dim);
+    const Eigen::MatrixXd A = from_row_major(plant->A, plant->state_dim, plant->state_dim);
+    const Eigen::MatrixXd B = from_row_major(plant->B, plant->state_dim, plant->force_dim);
     const Eigen::VectorXcd closed_loop = closed_loop_eigenvalues(
         A, B, options->alpha * design->gain, options->design, options->control_period);
     out["plant_closed_loop_eigenvalues"] = eigenvalues_json(closed_loop);

@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 
+#include "core/row_major.h"
 #include "policies/control/riccati.h"
 
 namespace guidedrl {
@@ -11,14 +12,6 @@ namespace guidedrl {
 namespace {
 
 using Design = LqrPriorOptions::Design;
-
-Eigen::MatrixXd to_matrix(const std::vector<std::vector<double>>& rows) {
-  Eigen::MatrixXd M(rows.size(), rows.front().size());
-  for (size_t i = 0; i < rows.size(); ++i) {
-    for (size_t j = 0; j < rows[i].size(); ++j) M(i, j) = rows[i][j];
-  }
-  return M;
-}
 
 Json to_json(const Eigen::MatrixXd& M) {
   Json rows = Json::array();
@@ -34,7 +27,7 @@ Json to_json(const Eigen::MatrixXd& M) {
 Eigen::MatrixXd matrix_or(ConfigReader& block, const std::string& key,
                           const Eigen::MatrixXd& fallback) {
   if (!block.has(key)) block.raw(key) = to_json(fallback);
-  return to_matrix(block.matrix(key));
+  return from_rows(block.matrix(key));
 }
 
 const char* design_name(Design design) {
@@ -116,8 +109,7 @@ Eigen::MatrixXd read_influence(const PriorContext& context) {
         "PriorContext: force_influence holds {} values for {} degrees of freedom x {} forces",
         context.force_influence.size(), n, m));
   }
-  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  return Eigen::Map<const RowMajor>(context.force_influence.data(), n, m);
+  return from_row_major(context.force_influence, n, m);
 }
 
 // K as m x 2n: a flat list of 2n numbers for one force, or m rows of 2n.
@@ -128,7 +120,7 @@ Eigen::MatrixXd read_gain(ConfigReader& block, const PriorContext& context) {
     const std::vector<double> k = block.numbers("gain", std::nullopt, states);
     return Eigen::RowVectorXd::Map(k.data(), states);
   }
-  const Eigen::MatrixXd K = to_matrix(block.matrix("gain"));
+  const Eigen::MatrixXd K = from_rows(block.matrix("gain"));
   if (K.rows() != forces || K.cols() != states) {
     block.fail("gain", fmt::format("is {}x{}; expected {} row(s) (one per actuator) of {} numbers "
                                    "(the state [q; q'])",
@@ -197,7 +189,7 @@ LqrPriorOptions LqrPriorOptions::from_config(ConfigReader& block, const PriorCon
   o.Q = matrix_or(block, "Q", o.Q);
   // R is a number (r I) or a matrix.
   if (block.has("R") && block.raw("R").is_array()) {
-    o.R = to_matrix(block.matrix("R"));
+    o.R = from_rows(block.matrix("R"));
   } else {
     const double r = block.number("R", o.R(0, 0), Range::positive());
     o.R = r * Eigen::MatrixXd::Identity(context.force_dim, context.force_dim);

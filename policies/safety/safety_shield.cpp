@@ -8,7 +8,7 @@
 
 #include "core/env.h"
 #include "core/error.h"
-#include "policies/control/riccati.h"
+#include "core/state_space.h"
 
 namespace guidedrl {
 
@@ -59,6 +59,12 @@ SafetyOptions SafetyOptions::from_config(ConfigReader& block) {
     a.done();
     o.authority = auth;
   }
+  if (block.has("state_signals")) {
+    block.fail("state_signals",
+               "the shield acts on the env's own state [q; q'] (Env::state()); "
+               "remove this key");
+  }
+  block.accept("state_signals");
   o.ground_signal = block.string("ground_signal", o.ground_signal);
   block.done();
   return o;
@@ -70,10 +76,8 @@ std::vector<std::string> SafetyOptions::response_signals(
                              : response == Response::kDrift         ? "drift"
                                                                     : nullptr;
   std::vector<std::string> out;
-  for (int k = 1; floor_signal; ++k) {
-    const std::string name = fmt::format("{}.{}", floor_signal, k);
-    if (std::find(names.begin(), names.end(), name) == names.end()) break;
-    out.push_back(name);
+  if (floor_signal) {
+    for (const int index : numbered_signals(names, floor_signal)) out.push_back(names[index]);
   }
   if (out.empty()) out.push_back(response_signal());
   return out;
